@@ -1,0 +1,183 @@
+// The abstract syntax tree of a HybridCC program.
+//
+// The parser builds it and nothing else; the checker annotates it (resolved types) but
+// never restructures it, so every node keeps the SourceRange of the text it came from.
+// Nodes are plain structs owned through unique_ptr; a `kind` tag replaces a visitor so
+// that passes are ordinary switch statements. The tree's depth is bounded by the parser
+// (see Parser::kMaxDepth), so recursive passes cannot overflow the stack.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lang/source.h"
+
+namespace hcc::lang {
+
+// ---------------------------------------------------------------------------------------
+// Expressions
+
+enum class ExprKind {
+  kNumber,       // 3, 2.5, 1e-3
+  kBool,         // true, false
+  kString,       // "text" (print arguments, labels)
+  kName,         // x (a variable, parameter, object, builtin such as time)
+  kMember,       // a.b
+  kIndex,        // a[i]
+  kCall,         // f(args), obj.method(args)
+  kDerivative,   // x'
+  kUnary,        // -x, !b
+  kBinary,       // a + b, a < b, a && b, a = b
+  kConditional,  // c ? a : b
+  kSum,          // sum(i in lo..hi, e)
+};
+
+enum class UnaryOp { kNeg, kPlus, kNot };
+enum class BinaryOp {
+  kAdd, kSub, kMul, kDiv, kPow,
+  kEq, kNe, kLt, kLe, kGt, kGe,  // kEq is both the equation `=` and the test `==`
+  kAnd, kOr,
+};
+
+const char* to_string(UnaryOp op);
+const char* to_string(BinaryOp op);
+
+struct Expr;
+using ExprPtr = std::unique_ptr<Expr>;
+
+/// A call argument, positional or named (`Ball b(h0 = 1.0)`).
+struct Argument {
+  std::string name;  // empty when positional
+  SourceRange name_range;
+  ExprPtr value;
+};
+
+struct Expr {
+  ExprKind kind;
+  SourceRange range;
+  int depth = 1;  // height of the subtree; the parser caps it
+  bool parenthesized = false;  // written inside ( ): `f((x = 1))` is not a named argument
+
+  // kNumber
+  double number = 0.0;
+  bool is_integer = false;
+  // kBool
+  bool boolean = false;
+  // kString, kName, kMember (the member name), kSum (the index name)
+  std::string text;
+  SourceRange name_range;  // kMember, kSum: range of the name alone
+  // operators
+  UnaryOp unary_op = UnaryOp::kNeg;
+  BinaryOp binary_op = BinaryOp::kAdd;
+  bool double_equals = false;  // kBinary kEq written as `==`
+  // children: kMember/kIndex/kDerivative/kUnary: a; kBinary: a, b; kConditional: a ? b : c;
+  // kSum: a..b, c is the body; kCall: a is the callee
+  ExprPtr a, b, c;
+  std::vector<Argument> args;  // kCall
+  int derivative_order = 1;    // kDerivative: x' is 1, x'' is 2
+
+  Expr(ExprKind k, SourceRange r) : kind(k), range(r) {}
+};
+
+// ---------------------------------------------------------------------------------------
+// Types written in declarations
+
+enum class BaseType { kReal, kInt, kBool, kString, kClass, kInferred };
+
+struct TypeName {
+  BaseType base = BaseType::kInferred;
+  std::string class_name;  // kClass
+  SourceRange range;
+};
+
+// ---------------------------------------------------------------------------------------
+// Agents and declarations share one node type: a block holds both, in source order.
+
+enum class NodeKind {
+  // declarations
+  kImport,    // import "file.hcc";
+  kClass,     // class C(params) extends B(args) { ... }
+  kVar,       // var x, y = 1;   discrete int n = 0;
+  kObject,    // Wheel FL(radius = 0.2);  Wheel W[6];
+  kMethod,    // method Drive(a, b) { ... }
+  kFunction,  // function f(x) = x * x;
+  // agents
+  kTell,      // an expression in agent position: a constraint, or a method call
+  kBlock,     // { items }: parallel composition with local declarations
+  kIf,        // if c then A [else B]
+  kUnless,    // unless c then A
+  kAlways,    // always A
+  kHence,     // hence A
+  kWhen,      // when c do A
+  kEvery,     // every c do A
+  kWatching,  // do A watching c
+  kWait,      // wait d do A
+  kNew,       // new x, y in A
+  kForall,    // forall i in lo..hi do A
+};
+
+struct Node;
+using NodePtr = std::unique_ptr<Node>;
+
+/// A parameter of a class, method or function.
+struct Param {
+  std::string name;
+  SourceRange range;
+  TypeName type;
+  ExprPtr default_value;  // may be null
+};
+
+/// One name in a `var`/`discrete`/`new` declaration or an object field.
+struct Declarator {
+  std::string name;
+  SourceRange range;
+  ExprPtr array_size;  // `x[N]`; null for a scalar
+  ExprPtr init;        // `x = 0`: the initial value at creation; may be null
+  std::vector<Argument> args;  // object fields: `Wheel FL(radius = 0.2)`
+};
+
+struct Node {
+  NodeKind kind;
+  SourceRange range;
+  int depth = 1;  // nesting height of agents below; the parser caps it
+
+  // kImport: path; kClass/kMethod/kFunction: name; kObject: class name; kForall: index
+  std::string name;
+  SourceRange name_range;
+  // kClass, kMethod, kFunction
+  std::vector<Param> params;
+  // kClass: `extends Base(args)`
+  std::string base_name;
+  SourceRange base_range;
+  std::vector<Argument> base_args;
+  // kVar
+  bool discrete = false;
+  TypeName type;
+  // kVar, kObject, kNew: the declared names
+  std::vector<Declarator> declarators;
+  // kBlock (and a class/method body): items in source order
+  std::vector<NodePtr> items;
+  // agents: guard / delay / range lower bound; kFunction: its expression; kTell: the expr
+  ExprPtr expr;
+  ExprPtr expr2;  // kForall: upper bound
+  // agent children: kIf then/else; unary combinators use `body`
+  NodePtr body;
+  NodePtr else_body;
+  // kClass/kMethod: the body block
+  NodePtr block;
+
+  Node(NodeKind k, SourceRange r) : kind(k), range(r) {}
+};
+
+/// One parsed file: its top-level items (imports, classes, declarations, agents).
+struct Program {
+  int file = -1;
+  std::vector<NodePtr> items;
+};
+
+bool is_declaration(NodeKind k);
+
+}  // namespace hcc::lang

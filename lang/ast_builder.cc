@@ -1,0 +1,334 @@
+#include "lang/ast_builder.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+#include "lang/parser.h"
+
+namespace hcc::lang::build {
+
+namespace {
+
+int depth_of(const ExprPtr& e) { return e ? e->depth : 0; }
+int depth_of(const NodePtr& n) { return n ? n->depth : 0; }
+
+void check_depth(ParseContext& ctx, int depth, const SourceRange& r) {
+  if (depth <= kMaxTreeDepth || ctx.depth_reported) return;
+  ctx.depth_reported = true;
+  ctx.fatal = true;
+  ctx.diags.error(r, fmt::format("nesting too deep: more than {} levels of expressions or "
+                                 "agents (split it up with intermediate variables)",
+                                 kMaxTreeDepth));
+}
+
+ExprPtr make(ExprKind k, SourceRange r) { return std::make_unique<Expr>(k, r); }
+
+}  // namespace
+
+SourceRange span(const SourceRange& a, const SourceRange& b) { return {a.file, a.begin, b.end}; }
+
+NodePtr import_decl(SourceRange r, std::string path, SourceRange path_range) {
+  auto n = std::make_unique<Node>(NodeKind::kImport, r);
+  n->name = std::move(path);
+  n->name_range = path_range;
+  return n;
+}
+
+NodePtr class_decl(SourceRange r, std::string name, SourceRange name_range,
+                   std::vector<Param> params, NodePtr extends, NodePtr body) {
+  auto n = std::make_unique<Node>(NodeKind::kClass, r);
+  n->name = std::move(name);
+  n->name_range = name_range;
+  n->params = std::move(params);
+  if (extends) {
+    n->base_name = std::move(extends->base_name);
+    n->base_range = extends->base_range;
+    n->base_args = std::move(extends->base_args);
+  }
+  n->block = std::move(body);
+  return n;
+}
+
+NodePtr extends_clause(SourceRange name_range, std::string name, std::vector<Argument> args) {
+  auto n = std::make_unique<Node>(NodeKind::kClass, name_range);
+  n->base_name = std::move(name);
+  n->base_range = name_range;
+  n->base_args = std::move(args);
+  return n;
+}
+
+NodePtr method_decl(SourceRange r, std::string name, SourceRange name_range,
+                    std::vector<Param> params, NodePtr body) {
+  auto n = std::make_unique<Node>(NodeKind::kMethod, r);
+  n->name = std::move(name);
+  n->name_range = name_range;
+  n->params = std::move(params);
+  n->block = std::move(body);
+  return n;
+}
+
+NodePtr function_decl(SourceRange r, std::string name, SourceRange name_range,
+                      std::vector<Param> params, ExprPtr value) {
+  auto n = std::make_unique<Node>(NodeKind::kFunction, r);
+  n->name = std::move(name);
+  n->name_range = name_range;
+  n->params = std::move(params);
+  n->expr = std::move(value);
+  return n;
+}
+
+Param param(SourceRange r, std::string name, TypeName type, ExprPtr default_value) {
+  Param p;
+  p.name = std::move(name);
+  p.range = r;
+  p.type = std::move(type);
+  p.default_value = std::move(default_value);
+  return p;
+}
+
+NodePtr var_decl(SourceRange r, bool discrete, TypeName type, std::vector<Declarator> decls) {
+  auto n = std::make_unique<Node>(NodeKind::kVar, r);
+  n->discrete = discrete;
+  n->type = std::move(type);
+  n->declarators = std::move(decls);
+  return n;
+}
+
+Declarator declarator(SourceRange r, std::string name, ExprPtr dims, ExprPtr init) {
+  Declarator d;
+  d.name = std::move(name);
+  d.range = r;
+  d.array_size = std::move(dims);
+  d.init = std::move(init);
+  return d;
+}
+
+NodePtr object_decl(SourceRange r, std::string class_name, SourceRange class_range,
+                    std::vector<Declarator> decls) {
+  auto n = std::make_unique<Node>(NodeKind::kObject, r);
+  n->name = std::move(class_name);
+  n->name_range = class_range;
+  n->declarators = std::move(decls);
+  return n;
+}
+
+Declarator object_declarator(SourceRange r, std::string name, ExprPtr dims,
+                             std::vector<Argument> args) {
+  Declarator d;
+  d.name = std::move(name);
+  d.range = r;
+  d.array_size = std::move(dims);
+  d.args = std::move(args);
+  return d;
+}
+
+Argument argument(ExprPtr e) {
+  Argument a;
+  if (e->kind == ExprKind::kBinary && e->binary_op == BinaryOp::kEq && !e->double_equals &&
+      !e->parenthesized && e->a->kind == ExprKind::kName && !e->a->parenthesized) {
+    a.name = e->a->text;
+    a.name_range = e->a->range;
+    a.value = std::move(e->b);
+    return a;
+  }
+  a.value = std::move(e);
+  return a;
+}
+
+NodePtr tell(ParseContext& ctx, ExprPtr e) {
+  auto n = std::make_unique<Node>(NodeKind::kTell, e->range);
+  n->depth = e->depth;
+  check_depth(ctx, n->depth, n->range);
+  n->expr = std::move(e);
+  return n;
+}
+
+NodePtr block(SourceRange r, std::vector<NodePtr> items) {
+  auto n = std::make_unique<Node>(NodeKind::kBlock, r);
+  int d = 0;
+  for (const auto& i : items) d = std::max(d, depth_of(i) + depth_of(i->block));
+  n->depth = d + 1;
+  n->items = std::move(items);
+  return n;
+}
+
+NodePtr combinator(ParseContext& ctx, NodeKind kind, SourceRange r, ExprPtr e, NodePtr body) {
+  auto n = std::make_unique<Node>(kind, r);
+  n->depth = std::max(depth_of(e), depth_of(body)) + 1;
+  check_depth(ctx, n->depth, r);
+  n->expr = std::move(e);
+  n->body = std::move(body);
+  return n;
+}
+
+NodePtr if_else(ParseContext& ctx, SourceRange r, ExprPtr cond, NodePtr then_body,
+                NodePtr else_body) {
+  int d = std::max(depth_of(else_body), 0);
+  auto n = combinator(ctx, NodeKind::kIf, r, std::move(cond), std::move(then_body));
+  n->depth = std::max(n->depth, d + 1);
+  check_depth(ctx, n->depth, r);
+  n->else_body = std::move(else_body);
+  return n;
+}
+
+NodePtr new_agent(ParseContext& ctx, SourceRange r, TypeName type, std::vector<Declarator> decls,
+                  NodePtr body) {
+  auto n = combinator(ctx, NodeKind::kNew, r, nullptr, std::move(body));
+  n->type = std::move(type);
+  n->declarators = std::move(decls);
+  return n;
+}
+
+NodePtr forall(ParseContext& ctx, SourceRange r, std::string index, SourceRange index_range,
+               ExprPtr lo, ExprPtr hi, NodePtr body) {
+  auto n = combinator(ctx, NodeKind::kForall, r, std::move(lo), std::move(body));
+  n->name = std::move(index);
+  n->name_range = index_range;
+  n->expr2 = std::move(hi);
+  return n;
+}
+
+ExprPtr number(SourceRange r, NumberLit lit) {
+  auto e = make(ExprKind::kNumber, r);
+  e->number = lit.value;
+  e->is_integer = lit.is_integer;
+  return e;
+}
+
+ExprPtr string_lit(SourceRange r, std::string s) {
+  auto e = make(ExprKind::kString, r);
+  e->text = std::move(s);
+  return e;
+}
+
+ExprPtr boolean(SourceRange r, bool b) {
+  auto e = make(ExprKind::kBool, r);
+  e->boolean = b;
+  return e;
+}
+
+ExprPtr name(SourceRange r, std::string n) {
+  auto e = make(ExprKind::kName, r);
+  e->text = std::move(n);
+  return e;
+}
+
+ExprPtr conditional(ParseContext& ctx, SourceRange r, ExprPtr c, ExprPtr a, ExprPtr b) {
+  auto e = make(ExprKind::kConditional, r);
+  e->depth = std::max({depth_of(c), depth_of(a), depth_of(b)}) + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(c);
+  e->b = std::move(a);
+  e->c = std::move(b);
+  return e;
+}
+
+ExprPtr binary(ParseContext& ctx, SourceRange r, BinaryOp op, ExprPtr a, ExprPtr b) {
+  auto e = make(ExprKind::kBinary, r);
+  e->binary_op = op;
+  e->depth = std::max(depth_of(a), depth_of(b)) + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(a);
+  e->b = std::move(b);
+  return e;
+}
+
+ExprPtr unary(ParseContext& ctx, SourceRange r, UnaryOp op, ExprPtr a) {
+  auto e = make(ExprKind::kUnary, r);
+  e->unary_op = op;
+  e->depth = depth_of(a) + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(a);
+  return e;
+}
+
+ExprPtr member(ParseContext& ctx, SourceRange r, ExprPtr a, std::string n, SourceRange nr) {
+  auto e = make(ExprKind::kMember, r);
+  e->depth = depth_of(a) + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(a);
+  e->text = std::move(n);
+  e->name_range = nr;
+  return e;
+}
+
+ExprPtr index_expr(ParseContext& ctx, SourceRange r, ExprPtr a, ExprPtr i) {
+  auto e = make(ExprKind::kIndex, r);
+  e->depth = std::max(depth_of(a), depth_of(i)) + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(a);
+  e->b = std::move(i);
+  return e;
+}
+
+ExprPtr call(ParseContext& ctx, SourceRange r, ExprPtr callee, std::vector<Argument> args) {
+  auto e = make(ExprKind::kCall, r);
+  int d = depth_of(callee);
+  for (const auto& a : args) d = std::max(d, depth_of(a.value));
+  e->depth = d + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(callee);
+  e->args = std::move(args);
+  return e;
+}
+
+ExprPtr derivative(ParseContext& ctx, SourceRange r, ExprPtr a) {
+  if (a->kind == ExprKind::kDerivative && !a->parenthesized) {
+    ++a->derivative_order;
+    a->range = r;
+    return a;
+  }
+  auto e = make(ExprKind::kDerivative, r);
+  e->depth = depth_of(a) + 1;
+  check_depth(ctx, e->depth, r);
+  e->a = std::move(a);
+  return e;
+}
+
+ExprPtr sum(ParseContext& ctx, SourceRange r, std::string index, SourceRange index_range,
+            ExprPtr lo, ExprPtr hi, ExprPtr body) {
+  auto e = make(ExprKind::kSum, r);
+  e->depth = std::max({depth_of(lo), depth_of(hi), depth_of(body)}) + 1;
+  check_depth(ctx, e->depth, r);
+  e->text = std::move(index);
+  e->name_range = index_range;
+  e->a = std::move(lo);
+  e->b = std::move(hi);
+  e->c = std::move(body);
+  return e;
+}
+
+std::string token_display(const std::string& n) {
+  if (n == "identifier" || n == "number" || n == "string literal" || n == "end of file" ||
+      n == "error" || n == "invalid token") {
+    return n;
+  }
+  return "'" + n + "'";
+}
+
+std::string syntax_message(const ParseContext& ctx, const std::string& got, bool at_end,
+                           const std::vector<std::string>& expected, bool more) {
+  // Lua-style hint: when the innermost open bracket's closer is acceptable here, say so.
+  if (!ctx.open_brackets.empty()) {
+    const auto& open = ctx.open_brackets.back();
+    char close = open.bracket == '(' ? ')' : open.bracket == '[' ? ']' : '}';
+    std::string want = fmt::format("'{}'", close);
+    if (std::find(expected.begin(), expected.end(), want) != expected.end() &&
+        (at_end || expected.size() <= 3)) {
+      return fmt::format("{} expected (to close '{}' at line {}), found {}", want, open.bracket,
+                         open.range.begin.line, got);
+    }
+  }
+  std::string msg = fmt::format("unexpected {}", got);
+  if (!expected.empty() && !more) {
+    msg += "; expected ";
+    for (size_t i = 0; i < expected.size(); ++i) {
+      if (i > 0) msg += (i + 1 == expected.size()) ? " or " : ", ";
+      msg += expected[i];
+    }
+  }
+  return msg;
+}
+
+}  // namespace hcc::lang::build

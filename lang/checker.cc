@@ -1,0 +1,1393 @@
+#include "lang/checker.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <optional>
+#include <set>
+#include <unordered_map>
+
+namespace hcc::lang {
+
+const Symbol* ClassInfo::find(const std::string& n) const {
+  std::set<const ClassInfo*> seen;  // bases are acyclic after checking; this is a guard
+  for (const ClassInfo* c = this; c != nullptr && seen.insert(c).second; c = c->base) {
+    auto it = c->members.find(n);
+    if (it != c->members.end()) return &it->second;
+  }
+  return nullptr;
+}
+
+bool ClassInfo::is_subclass_of(const ClassInfo* other) const {
+  std::set<const ClassInfo*> seen;
+  for (const ClassInfo* c = this; c != nullptr && seen.insert(c).second; c = c->base) {
+    if (c == other) return true;
+  }
+  return false;
+}
+
+namespace {
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      size_t sub = prev[j - 1] + (std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                                       std::tolower(static_cast<unsigned char>(b[j - 1])) ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+}  // namespace
+
+std::string closest_name(const std::string& name, const std::vector<std::string>& candidates) {
+  size_t limit = std::max<size_t>(1, name.size() / 3);
+  std::string best;
+  size_t best_d = limit + 1;
+  for (const auto& c : candidates) {
+    if (c == name) continue;
+    size_t d = edit_distance(name, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+namespace {
+
+struct MathBuiltin {
+  const char* name;
+  size_t arity;
+};
+constexpr MathBuiltin kMath[] = {
+    {"sin", 1},   {"cos", 1},   {"tan", 1},   {"asin", 1},  {"acos", 1},  {"atan", 1},
+    {"atan2", 2}, {"exp", 1},   {"log", 1},   {"log10", 1}, {"sqrt", 1},  {"abs", 1},
+    {"min", 2},   {"max", 2},   {"floor", 1}, {"ceil", 1},  {"sign", 1},  {"hypot", 2},
+    {"sinh", 1},  {"cosh", 1},  {"tanh", 1},  {"pow", 2},
+};
+
+const MathBuiltin* find_math(const std::string& n) {
+  for (const auto& m : kMath) {
+    if (n == m.name) return &m;
+  }
+  return nullptr;
+}
+
+// What an expression's check yields: its type, and whether its value can change during
+// a run (it mentions a variable, `time`, a derivative or `prev`).
+struct Val {
+  Type type;
+  bool variable = false;
+};
+
+struct ParamSig {
+  std::string name;
+  Type type;
+  bool has_default = false;
+  SourceRange range;
+};
+
+const char* kind_noun(SymbolKind k) {
+  switch (k) {
+    case SymbolKind::kParam: return "parameter";
+    case SymbolKind::kVar: return "variable";
+    case SymbolKind::kDiscrete: return "discrete variable";
+    case SymbolKind::kObject: return "object";
+    case SymbolKind::kMethod: return "method";
+    case SymbolKind::kFunction: return "function";
+    case SymbolKind::kClass: return "class";
+    case SymbolKind::kLoopIndex: return "loop index";
+    case SymbolKind::kTime: return "clock";
+    case SymbolKind::kBuiltinFunction: return "builtin function";
+    case SymbolKind::kNativeFunction: return "native function";
+  }
+  return "name";
+}
+
+using SymbolTable = std::map<std::string, Symbol>;
+
+class Checker {
+ public:
+  Checker(const Compilation& comp, const NativeDecls& natives, Diagnostics& diags)
+      : comp_(comp), natives_(natives), diags_(diags) {}
+
+  CheckResult run() {
+    collect_natives();
+    collect_globals();
+    for (const auto& prog : comp_.programs) precompute_signatures(prog.items);
+    resolve_bases();
+    for (auto& [name, cls] : result_.classes) {
+      if (cls->node != nullptr) collect_members(*cls);
+    }
+    for (auto& [name, cls] : result_.classes) {
+      if (cls->node != nullptr) check_class(*cls);
+    }
+    check_top_level();
+    result_.ok = !diags_.has_errors();
+    return std::move(result_);
+  }
+
+ private:
+  // ------------------------------------------------------------------ collection
+
+  void collect_natives() {
+    for (const auto& f : natives_.functions) {
+      Symbol s{SymbolKind::kNativeFunction, f.name, {}, Type::of(f.result)};
+      s.native = &f;
+      native_functions_[f.name] = s;
+    }
+    for (const auto& nc : natives_.classes) {
+      auto info = std::make_unique<ClassInfo>();
+      info->name = nc.name;
+      info->native = &nc;
+      for (const auto& p : nc.params) {
+        Symbol s{SymbolKind::kParam, p.name, {}, Type::of(p.type)};
+        s.owner = info.get();
+        info->params.push_back(s);
+        info->members[p.name] = s;
+      }
+      for (const auto& f : nc.fields) {
+        Symbol s{SymbolKind::kVar, f.name, {}, Type::of(f.type)};
+        s.owner = info.get();
+        info->members[f.name] = s;
+      }
+      for (const auto& f : nc.functions) {
+        Symbol s{SymbolKind::kFunction, f.name, {}, Type::of(f.result)};
+        s.native = &f;
+        s.owner = info.get();
+        info->members[f.name] = s;
+      }
+      for (const auto& m : nc.methods) {
+        Symbol s{SymbolKind::kMethod, m.name, {}, Type::of(TypeKind::kVoid)};
+        s.native = &m;
+        s.owner = info.get();
+        info->members[m.name] = s;
+      }
+      result_.classes[nc.name] = std::move(info);
+    }
+  }
+
+  void duplicate(const std::string& what, const std::string& name, SourceRange here,
+                 SourceRange first) {
+    auto* d = diags_.error(here, fmt::format("duplicate {} '{}'", what, name));
+    if (first.valid()) {
+      Diagnostics::note(d, first, fmt::format("'{}' was first declared here", name));
+    } else {
+      Diagnostics::note(d, {}, fmt::format("'{}' is a native or builtin name", name));
+    }
+  }
+
+  void collect_globals() {
+    for (const auto& prog : comp_.programs) {
+      for (const auto& item : prog.items) {
+        switch (item->kind) {
+          case NodeKind::kClass: {
+            auto it = result_.classes.find(item->name);
+            if (it != result_.classes.end()) {
+              duplicate("class", item->name, item->name_range, it->second->range);
+              break;
+            }
+            auto info = std::make_unique<ClassInfo>();
+            info->name = item->name;
+            info->node = item.get();
+            info->range = item->name_range;
+            result_.classes[item->name] = std::move(info);
+            break;
+          }
+          case NodeKind::kMethod:
+            diags_.error(item->name_range,
+                         fmt::format("method '{}' is outside a class: methods belong to a class "
+                                     "(use 'function' for a value, or put it in a class)",
+                                     item->name));
+            break;
+          default:
+            if (is_declaration(item->kind)) declare_into(result_.globals, *item, nullptr);
+        }
+      }
+    }
+    for (const auto& [name, cls] : result_.classes) {
+      auto g = result_.globals.find(name);
+      if (g != result_.globals.end()) {
+        duplicate("name", name, g->second.range, cls->range);
+      }
+    }
+  }
+
+  // Adds the names a declaration introduces to `table` (duplicates reported).
+  void declare_into(SymbolTable& table, const Node& n, const ClassInfo* owner) {
+    auto add = [&](Symbol s) {
+      auto it = table.find(s.name);
+      if (it != table.end()) {
+        duplicate(kind_noun(s.kind), s.name, s.range, it->second.range);
+        return;
+      }
+      if (owner != nullptr && owner->base != nullptr) {
+        if (const Symbol* inherited = owner->base->find(s.name)) {
+          bool overridable = (s.kind == SymbolKind::kMethod || s.kind == SymbolKind::kFunction) &&
+                             inherited->kind == s.kind;
+          if (!overridable) {
+            auto* d = diags_.error(
+                s.range, fmt::format("'{}' is already declared in base class '{}'", s.name,
+                                     inherited->owner ? inherited->owner->name : "?"));
+            Diagnostics::note(d, inherited->range, "declared here");
+            return;
+          }
+          if (inherited->node && s.node &&
+              inherited->node->params.size() != s.node->params.size()) {
+            auto* d = diags_.error(
+                s.range, fmt::format("'{}' overrides a {} of the base class with {} "
+                                     "parameter{} instead of {}",
+                                     s.name, kind_noun(s.kind), s.node->params.size(),
+                                     s.node->params.size() == 1 ? "" : "s",
+                                     inherited->node->params.size()));
+            Diagnostics::note(d, inherited->range, "overridden here");
+          }
+        }
+      }
+      table.emplace(s.name, s);
+    };
+    switch (n.kind) {
+      case NodeKind::kVar:
+        for (const auto& d : n.declarators) {
+          Symbol s{n.discrete ? SymbolKind::kDiscrete : SymbolKind::kVar, d.name, d.range,
+                   var_type(n.type, d)};
+          s.node = &n;
+          s.declarator = &d;
+          s.owner = owner;
+          add(s);
+        }
+        break;
+      case NodeKind::kObject: {
+        const ClassInfo* cls = find_class(n.name);
+        for (const auto& d : n.declarators) {
+          Type t = cls ? Type::object(cls) : Type::error();
+          if (d.array_size && cls) {
+            t = Type{TypeKind::kArray, cls, TypeKind::kObject, literal_size(*d.array_size)};
+          }
+          Symbol s{SymbolKind::kObject, d.name, d.range, t};
+          s.node = &n;
+          s.declarator = &d;
+          s.owner = owner;
+          add(s);
+        }
+        break;
+      }
+      case NodeKind::kMethod: {
+        Symbol s{SymbolKind::kMethod, n.name, n.name_range, Type::of(TypeKind::kVoid)};
+        s.node = &n;
+        s.owner = owner;
+        add(s);
+        break;
+      }
+      case NodeKind::kFunction: {
+        Symbol s{SymbolKind::kFunction, n.name, n.name_range, Type::error()};
+        s.node = &n;
+        s.owner = owner;
+        add(s);
+        break;
+      }
+      default:
+        break;
+    }
+  }
+
+  Type scalar_of(const TypeName& t) {
+    switch (t.base) {
+      case BaseType::kInt: return Type::of(TypeKind::kInt);
+      case BaseType::kBool: return Type::of(TypeKind::kBool);
+      case BaseType::kString: return Type::of(TypeKind::kString);
+      case BaseType::kClass: {
+        const ClassInfo* c = find_class(t.class_name);
+        if (c == nullptr) {
+          unknown_class(t.class_name, t.range);
+          return Type::error();
+        }
+        return Type::object(c);
+      }
+      default: return Type::of(TypeKind::kReal);
+    }
+  }
+
+  Type var_type(const TypeName& tn, const Declarator& d) {
+    Type t = scalar_of(tn);
+    if (d.array_size) return Type{TypeKind::kArray, nullptr, t.kind, literal_size(*d.array_size)};
+    return t;
+  }
+
+  static long long literal_size(const Expr& e) {
+    if (e.kind == ExprKind::kNumber && e.is_integer) return static_cast<long long>(e.number);
+    return -1;
+  }
+
+  const ClassInfo* find_class(const std::string& n) const {
+    auto it = result_.classes.find(n);
+    return it == result_.classes.end() ? nullptr : it->second.get();
+  }
+
+  void unknown_class(const std::string& n, SourceRange r) {
+    std::vector<std::string> names;
+    for (const auto& [k, v] : result_.classes) names.push_back(k);
+    std::string hint = closest_name(n, names);
+    diags_.error(r, hint.empty() ? fmt::format("unknown class '{}'", n)
+                                 : fmt::format("unknown class '{}'; did you mean '{}'?", n, hint));
+  }
+
+  void resolve_bases() {
+    for (auto& [name, cls] : result_.classes) {
+      const Node* n = cls->node;
+      if (n == nullptr || n->base_name.empty()) continue;
+      if (n->base_name == n->name) {
+        diags_.error(n->base_range, fmt::format("class '{}' extends itself", n->name));
+        continue;
+      }
+      const ClassInfo* b = find_class(n->base_name);
+      if (b == nullptr) {
+        unknown_class(n->base_name, n->base_range);
+        continue;
+      }
+      cls->base = b;
+    }
+    // Cycles through several classes: report once per cycle, at its first class.
+    std::set<const ClassInfo*> reported;
+    for (auto& [name, cls] : result_.classes) {
+      std::vector<const ClassInfo*> chain;
+      const ClassInfo* c = cls.get();
+      while (c != nullptr && std::find(chain.begin(), chain.end(), c) == chain.end()) {
+        chain.push_back(c);
+        c = c->base;
+      }
+      if (c == cls.get() && reported.count(c) == 0) {
+        std::string text;
+        for (const auto* x : chain) {
+          text += x->name + " -> ";
+          reported.insert(x);
+        }
+        diags_.error(cls->node->base_range, fmt::format("inheritance cycle: {}{}", text, name));
+        cls->base = nullptr;
+      }
+    }
+  }
+
+  void collect_members(ClassInfo& cls) {
+    const Node& n = *cls.node;
+    // Parameters first: their types come from the declaration or the default's type.
+    scopes_.clear();
+    cls_ = nullptr;
+    SymbolTable earlier;
+    for (const auto& p : n.params) {
+      Symbol s{SymbolKind::kParam, p.name, p.range, param_type(p, earlier)};
+      s.param = &p;
+      s.owner = &cls;
+      if (cls.members.count(p.name)) {
+        duplicate("parameter", p.name, p.range, cls.members[p.name].range);
+        continue;
+      }
+      cls.params.push_back(s);
+      cls.members.emplace(p.name, s);
+      earlier.emplace(p.name, s);
+    }
+    for (const auto& item : n.block->items) {
+      switch (item->kind) {
+        case NodeKind::kImport:
+          diags_.error(item->range, "import is allowed only at the top level of a file");
+          break;
+        case NodeKind::kClass:
+          diags_.error(item->name_range,
+                       fmt::format("class '{}' is declared inside class '{}': classes are "
+                                   "declared at the top level",
+                                   item->name, cls.name));
+          break;
+        default:
+          if (is_declaration(item->kind)) declare_into(cls.members, *item, &cls);
+      }
+    }
+    cls_ = &cls;
+    precompute_signatures(n.block->items);
+    cls_ = nullptr;
+  }
+
+  // Parameter types of methods and functions, known before any call is checked.
+  void precompute_signatures(const std::vector<NodePtr>& items) {
+    for (const auto& item : items) {
+      if (item->kind == NodeKind::kMethod || item->kind == NodeKind::kFunction) {
+        param_table(item->params, /*report_duplicates=*/true);
+      }
+    }
+  }
+
+  // A parameter's type: declared, else its default's, else real. Defaults are constant
+  // expressions over the parameters declared before.
+  Type param_type(const Param& p, const SymbolTable& earlier) {
+    if (auto it = param_types_.find(&p); it != param_types_.end()) return it->second;
+    Type t = compute_param_type(p, earlier);
+    param_types_[&p] = t;
+    return t;
+  }
+
+  Type compute_param_type(const Param& p, const SymbolTable& earlier) {
+    Type declared = p.type.base == BaseType::kInferred ? Type::error() : scalar_of(p.type);
+    if (p.type.base != BaseType::kInferred && declared.is_error()) return declared;
+    if (!p.default_value) return p.type.base == BaseType::kInferred ? Type::of(TypeKind::kReal)
+                                                                    : declared;
+    scopes_.push_back(&earlier);
+    Val v = expr(*p.default_value);
+    scopes_.pop_back();
+    if (v.variable) {
+      diags_.error(p.default_value->range,
+                   fmt::format("the default of parameter '{}' must be a constant expression",
+                               p.name));
+    }
+    if (p.type.base == BaseType::kInferred) {
+      if (v.type.is_error()) return Type::of(TypeKind::kReal);
+      return v.type.kind == TypeKind::kInt ? Type::of(TypeKind::kReal) : v.type;
+    }
+    expect_assignable(declared, v.type, p.default_value->range,
+                      fmt::format("default of parameter '{}'", p.name));
+    return declared;
+  }
+
+  // ------------------------------------------------------------------ scopes
+
+  const Symbol* lookup(const std::string& n) const {
+    for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
+      auto f = (*it)->find(n);
+      if (f != (*it)->end()) return &f->second;
+    }
+    if (cls_ != nullptr) {
+      if (const Symbol* s = cls_->find(n)) return s;
+    }
+    auto g = result_.globals.find(n);
+    if (g != result_.globals.end()) return &g->second;
+    auto nf = native_functions_.find(n);
+    if (nf != native_functions_.end()) return &nf->second;
+    auto b = builtins_.find(n);
+    if (b != builtins_.end()) return &b->second;
+    return nullptr;
+  }
+
+  std::vector<std::string> visible_names() const {
+    std::vector<std::string> v;
+    for (const auto* s : scopes_) {
+      for (const auto& [k, x] : *s) v.push_back(k);
+    }
+    std::set<const ClassInfo*> seen;
+    for (const ClassInfo* c = cls_; c && seen.insert(c).second; c = c->base) {
+      for (const auto& [k, x] : c->members) v.push_back(k);
+    }
+    for (const auto& [k, x] : result_.globals) v.push_back(k);
+    for (const auto& [k, x] : native_functions_) v.push_back(k);
+    for (const auto& [k, x] : builtins_) v.push_back(k);
+    for (const auto& m : kMath) v.push_back(m.name);
+    v.push_back("prev");
+    v.push_back("print");
+    return v;
+  }
+
+  // ------------------------------------------------------------------ classes and blocks
+
+  void check_class(const ClassInfo& cls) {
+    cls_ = &cls;
+    scopes_.clear();
+    const Node& n = *cls.node;
+    if (cls.base != nullptr) {
+      SymbolTable params;
+      for (const auto& p : cls.params) params.emplace(p.name, p);
+      scopes_.push_back(&params);
+      cls_ = nullptr;  // base arguments see only this class's parameters
+      check_args(signature_of_class(*cls.base), n.base_args, n.base_range,
+                 fmt::format("base class '{}'", cls.base->name), cls.base->range, true);
+      cls_ = &cls;
+      scopes_.clear();
+    }
+    check_items(n.block->items, /*class_body=*/true);
+    cls_ = nullptr;
+  }
+
+  void check_top_level() {
+    cls_ = nullptr;
+    scopes_.clear();
+    for (const auto& prog : comp_.programs) {
+      for (const auto& item : prog.items) {
+        if (item->kind == NodeKind::kClass || item->kind == NodeKind::kImport ||
+            item->kind == NodeKind::kMethod) {
+          continue;
+        }
+        if (diags_.at_limit()) return;
+        if (is_declaration(item->kind)) {
+          check_decl(*item);
+        } else {
+          agent(*item);
+        }
+      }
+    }
+  }
+
+  // Items of a class body (declarations already collected) or of a block.
+  void check_items(const std::vector<NodePtr>& items, bool class_body) {
+    for (const auto& item : items) {
+      if (diags_.at_limit()) return;
+      if (is_declaration(item->kind)) {
+        if (!class_body) {
+          if (item->kind == NodeKind::kClass) {
+            diags_.error(item->name_range, "classes are declared at the top level of a file");
+            continue;
+          }
+          if (item->kind == NodeKind::kMethod) {
+            diags_.error(item->name_range, "methods are declared directly in a class body");
+            continue;
+          }
+          if (item->kind == NodeKind::kImport) {
+            diags_.error(item->range, "import is allowed only at the top level of a file");
+            continue;
+          }
+        }
+        if (item->kind == NodeKind::kImport || item->kind == NodeKind::kClass) continue;
+        check_decl(*item);
+      } else {
+        agent(*item);
+      }
+    }
+  }
+
+  void check_decl(const Node& n) {
+    switch (n.kind) {
+      case NodeKind::kVar:
+        for (const auto& d : n.declarators) {
+          Type t = var_type(n.type, d);
+          if (d.array_size) check_array_size(*d.array_size);
+          if (d.init) {
+            Val v = expr(*d.init);
+            Type elem = t.kind == TypeKind::kArray ? t.element_type() : t;
+            expect_assignable(elem, v.type, d.init->range,
+                              fmt::format("initial value of '{}'", d.name));
+          }
+        }
+        break;
+      case NodeKind::kObject: {
+        const ClassInfo* cls = find_class(n.name);
+        if (cls == nullptr) {
+          unknown_class(n.name, n.name_range);
+          break;
+        }
+        for (const auto& d : n.declarators) {
+          if (d.array_size) check_array_size(*d.array_size);
+          check_args(signature_of_class(*cls), d.args, d.range,
+                     fmt::format("class '{}'", cls->name), cls->range, true);
+        }
+        break;
+      }
+      case NodeKind::kMethod: {
+        SymbolTable params = param_table(n.params);
+        scopes_.push_back(&params);
+        block(*n.block);
+        scopes_.pop_back();
+        break;
+      }
+      case NodeKind::kFunction:
+        function_result(n, cls_);
+        break;
+      default:
+        break;
+    }
+  }
+
+  void check_array_size(const Expr& e) {
+    Val v = expr(e);
+    if (v.type.is_error()) return;
+    if (v.type.kind != TypeKind::kInt) {
+      diags_.error(e.range, fmt::format("an array size must be an int, found {}",
+                                        to_string(v.type)));
+    } else if (v.variable) {
+      diags_.error(e.range, "an array size must be a constant (a number or a parameter)");
+    } else if (e.kind == ExprKind::kNumber && e.number < 1) {
+      diags_.error(e.range, "an array needs at least one element");
+    }
+  }
+
+  SymbolTable param_table(const std::vector<Param>& params, bool report_duplicates = false) {
+    SymbolTable t;
+    for (const auto& p : params) {
+      if (t.count(p.name)) {
+        if (report_duplicates) duplicate("parameter", p.name, p.range, t[p.name].range);
+        continue;
+      }
+      Symbol s{SymbolKind::kParam, p.name, p.range, param_type(p, t)};
+      s.param = &p;
+      t.emplace(p.name, s);
+    }
+    return t;
+  }
+
+  // A function's result type, computed once; a recursive function is an error.
+  Type function_result(const Node& fn, const ClassInfo* owner) {
+    auto it = function_types_.find(&fn);
+    if (it != function_types_.end()) {
+      if (!it->second) {
+        diags_.error(fn.name_range,
+                     fmt::format("function '{}' is recursive: a function is an expression "
+                                 "and cannot call itself",
+                                 fn.name));
+        function_types_[&fn] = Type::error();
+        return Type::error();
+      }
+      return *it->second;
+    }
+    function_types_[&fn] = std::nullopt;
+    auto saved_scopes = scopes_;
+    const ClassInfo* saved_cls = cls_;
+    scopes_.clear();
+    cls_ = owner;
+    SymbolTable params = param_table(fn.params);
+    scopes_.push_back(&params);
+    Val v = expr(*fn.expr);
+    scopes_ = saved_scopes;
+    cls_ = saved_cls;
+    if (v.type.kind == TypeKind::kVoid || v.type.kind == TypeKind::kString) {
+      diags_.error(fn.expr->range, fmt::format("function '{}' must compute a number or a bool",
+                                               fn.name));
+      v.type = Type::error();
+    }
+    auto& slot = function_types_[&fn];
+    if (!slot) slot = v.type;
+    return *slot;
+  }
+
+  void block(const Node& b) {
+    SymbolTable locals;
+    for (const auto& item : b.items) {
+      if (item->kind == NodeKind::kVar || item->kind == NodeKind::kObject ||
+          item->kind == NodeKind::kFunction) {
+        declare_into(locals, *item, nullptr);
+      }
+    }
+    scopes_.push_back(&locals);
+    check_items(b.items, false);
+    scopes_.pop_back();
+  }
+
+  // ------------------------------------------------------------------ agents
+
+  void agent(const Node& n) {
+    if (diags_.at_limit()) return;
+    switch (n.kind) {
+      case NodeKind::kTell: tell(*n.expr); break;
+      case NodeKind::kBlock: block(n); break;
+      case NodeKind::kIf:
+        guard(*n.expr, "if");
+        agent(*n.body);
+        if (n.else_body) agent(*n.else_body);
+        break;
+      case NodeKind::kUnless:
+        guard(*n.expr, "unless");
+        agent(*n.body);
+        break;
+      case NodeKind::kAlways:
+      case NodeKind::kHence: agent(*n.body); break;
+      case NodeKind::kWhen:
+        guard(*n.expr, "when");
+        agent(*n.body);
+        break;
+      case NodeKind::kEvery:
+        guard(*n.expr, "every");
+        agent(*n.body);
+        break;
+      case NodeKind::kWatching:
+        agent(*n.body);
+        guard(*n.expr, "watching");
+        break;
+      case NodeKind::kWait: {
+        Val v = expr(*n.expr);
+        if (!v.type.is_error() && !v.type.is_numeric()) {
+          diags_.error(n.expr->range, fmt::format("the delay of 'wait' must be a number of "
+                                                  "seconds, found {}",
+                                                  to_string(v.type)));
+        } else if (auto c = constant_value(*n.expr); c && *c < 0) {
+          diags_.error(n.expr->range, fmt::format("the delay of 'wait' must be >= 0, found {}",
+                                                  *c));
+        }
+        agent(*n.body);
+        break;
+      }
+      case NodeKind::kNew: {
+        SymbolTable locals;
+        for (const auto& d : n.declarators) {
+          if (locals.count(d.name)) {
+            duplicate("variable", d.name, d.range, locals[d.name].range);
+            continue;
+          }
+          if (d.array_size) check_array_size(*d.array_size);
+          Symbol s{SymbolKind::kVar, d.name, d.range, var_type(n.type, d)};
+          s.node = &n;
+          s.declarator = &d;
+          locals.emplace(d.name, s);
+          if (d.init) {
+            Val v = expr(*d.init);
+            expect_assignable(var_type(n.type, d), v.type, d.init->range,
+                              fmt::format("initial value of '{}'", d.name));
+          }
+        }
+        scopes_.push_back(&locals);
+        agent(*n.body);
+        scopes_.pop_back();
+        break;
+      }
+      case NodeKind::kForall: {
+        range_bounds(*n.expr, *n.expr2, "forall");
+        SymbolTable index;
+        index.emplace(n.name, Symbol{SymbolKind::kLoopIndex, n.name, n.name_range,
+                                     Type::of(TypeKind::kInt)});
+        scopes_.push_back(&index);
+        agent(*n.body);
+        scopes_.pop_back();
+        break;
+      }
+      default:
+        // Declarations are handled by check_items; reaching here means a parser bug.
+        diags_.error(n.range, "internal error: unexpected declaration in agent position");
+    }
+  }
+
+  void range_bounds(const Expr& lo, const Expr& hi, const char* what) {
+    for (const Expr* e : {&lo, &hi}) {
+      Val v = expr(*e);
+      if (v.type.is_error()) continue;
+      if (v.type.kind != TypeKind::kInt) {
+        diags_.error(e->range, fmt::format("the bounds of '{}' must be ints, found {}", what,
+                                           to_string(v.type)));
+      } else if (v.variable) {
+        diags_.error(e->range, fmt::format("the bounds of '{}' must be constants", what));
+      }
+    }
+  }
+
+  void guard(const Expr& e, const char* what) {
+    Val v = expr(e);
+    if (v.type.is_error() || v.type.kind == TypeKind::kBool) return;
+    std::string hint;
+    if (v.type.is_numeric()) hint = " (compare it, for example 'x > 0')";
+    diags_.error(e.range, fmt::format("the condition of '{}' must be bool, found {}{}", what,
+                                      to_string(v.type), hint));
+  }
+
+  void tell(const Expr& e) {
+    if (e.kind == ExprKind::kCall) {
+      Val v = call(e, /*as_agent=*/true);
+      if (v.type.is_error() || v.type.kind == TypeKind::kVoid ||
+          v.type.kind == TypeKind::kBool) {
+        return;
+      }
+      diags_.error(e.range, fmt::format("this call computes a {} value; as an agent a call "
+                                        "must be a method (or constrain its value, e.g. "
+                                        "'y = f(x)')",
+                                        to_string(v.type)));
+      return;
+    }
+    Val v = expr(e);
+    if (v.type.is_error()) return;
+    if (v.type.kind != TypeKind::kBool) {
+      diags_.error(e.range, fmt::format("expected a constraint or a method call, found a {} "
+                                        "expression (did you mean an equation 'x = ...'?)",
+                                        to_string(v.type)));
+      return;
+    }
+    if (!v.variable && e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kEq) {
+      diags_.error(e.range, "this equation constrains no variable (it mentions only "
+                            "parameters and constants)");
+    }
+  }
+
+  // ------------------------------------------------------------------ expressions
+
+  std::optional<double> constant_value(const Expr& e) {
+    if (e.kind == ExprKind::kNumber) return e.number;
+    if (e.kind == ExprKind::kUnary && e.unary_op == UnaryOp::kNeg) {
+      auto v = constant_value(*e.a);
+      if (v) return -*v;
+    }
+    return std::nullopt;
+  }
+
+  void expect_assignable(const Type& to, const Type& from, SourceRange r,
+                         const std::string& what) {
+    if (to.is_error() || from.is_error()) return;
+    bool ok = to.kind == from.kind || (to.kind == TypeKind::kReal && from.kind == TypeKind::kInt);
+    if (ok && to.kind == TypeKind::kObject) ok = from.cls && from.cls->is_subclass_of(to.cls);
+    if (ok) return;
+    std::string hint;
+    if (to.kind == TypeKind::kReal && from.kind == TypeKind::kBool) {
+      hint = " (declare it 'bool' if it is a condition)";
+    } else if (to.kind == TypeKind::kInt && from.kind == TypeKind::kReal) {
+      hint = " (a real does not convert to int implicitly)";
+    }
+    diags_.error(r, fmt::format("{} must be {}, found {}{}", what, to_string(to),
+                                to_string(from), hint));
+  }
+
+  Val expr(const Expr& e) {
+    switch (e.kind) {
+      case ExprKind::kNumber:
+        return {Type::of(e.is_integer ? TypeKind::kInt : TypeKind::kReal), false};
+      case ExprKind::kBool: return {Type::of(TypeKind::kBool), false};
+      case ExprKind::kString: return {Type::of(TypeKind::kString), false};
+      case ExprKind::kName: return name(e);
+      case ExprKind::kMember: return member(e);
+      case ExprKind::kIndex: return index(e);
+      case ExprKind::kCall: {
+        Val v = call(e, false);
+        if (v.type.kind == TypeKind::kVoid) {
+          diags_.error(e.range, "this is a method call (an agent); it has no value to use in "
+                                "an expression");
+          return {Type::error(), true};
+        }
+        return v;
+      }
+      case ExprKind::kDerivative: return derivative(e);
+      case ExprKind::kUnary: return unary(e);
+      case ExprKind::kBinary: return binary(e);
+      case ExprKind::kConditional: return conditional(e);
+      case ExprKind::kSum: return sum(e);
+    }
+    return {};
+  }
+
+  Val symbol_value(const Symbol& s, const Expr& e) {
+    resolved_[&e] = &s;
+    switch (s.kind) {
+      case SymbolKind::kParam:
+      case SymbolKind::kLoopIndex: return {s.type, false};
+      case SymbolKind::kVar:
+      case SymbolKind::kDiscrete:
+      case SymbolKind::kTime: return {s.type, true};
+      case SymbolKind::kObject: return {s.type, false};
+      case SymbolKind::kMethod:
+      case SymbolKind::kFunction:
+      case SymbolKind::kBuiltinFunction:
+      case SymbolKind::kNativeFunction:
+        diags_.error(e.range, fmt::format("'{}' is a {}; call it with arguments in parentheses",
+                                          s.name, kind_noun(s.kind)));
+        return {Type::error(), false};
+      case SymbolKind::kClass:
+        diags_.error(e.range, fmt::format("'{}' is a class, not a value", s.name));
+        return {Type::error(), false};
+    }
+    return {};
+  }
+
+  Val name(const Expr& e) {
+    const Symbol* s = lookup(e.text);
+    if (s == nullptr) {
+      if (find_class(e.text)) {
+        diags_.error(e.range, fmt::format("'{}' is a class, not a value", e.text));
+        return {Type::error(), false};
+      }
+      if (find_math(e.text) || e.text == "prev" || e.text == "print") {
+        diags_.error(e.range, fmt::format("'{}' is a builtin function; call it with arguments",
+                                          e.text));
+        return {Type::error(), false};
+      }
+      std::string hint = closest_name(e.text, visible_names());
+      diags_.error(e.range, hint.empty()
+                                ? fmt::format("unknown name '{}'", e.text)
+                                : fmt::format("unknown name '{}'; did you mean '{}'?", e.text, hint));
+      return {Type::error(), true};
+    }
+    return symbol_value(*s, e);
+  }
+
+  const Symbol* member_symbol(const Expr& e, const Type& base) {
+    if (base.is_error()) return nullptr;
+    if (base.kind == TypeKind::kArray) {
+      diags_.error(e.range, fmt::format("'{}' is applied to an array; index it first, e.g. "
+                                        "a[0].{}",
+                                        e.text, e.text));
+      return nullptr;
+    }
+    if (base.kind != TypeKind::kObject || base.cls == nullptr) {
+      diags_.error(e.name_range, fmt::format("a {} has no member '{}' (only objects have members)",
+                                             to_string(base), e.text));
+      return nullptr;
+    }
+    const Symbol* s = base.cls->find(e.text);
+    if (s == nullptr) {
+      std::vector<std::string> names;
+      std::set<const ClassInfo*> seen;
+      for (const ClassInfo* c = base.cls; c && seen.insert(c).second; c = c->base) {
+        for (const auto& [k, v] : c->members) names.push_back(k);
+      }
+      std::string hint = closest_name(e.text, names);
+      diags_.error(e.name_range,
+                   hint.empty()
+                       ? fmt::format("class '{}' has no member '{}'", base.cls->name, e.text)
+                       : fmt::format("class '{}' has no member '{}'; did you mean '{}'?",
+                                     base.cls->name, e.text, hint));
+    }
+    return s;
+  }
+
+  Val member(const Expr& e) {
+    Val base = expr(*e.a);
+    const Symbol* s = member_symbol(e, base.type);
+    if (s == nullptr) return {Type::error(), base.variable};
+    Val v = symbol_value(*s, e);
+    return v;
+  }
+
+  Val index(const Expr& e) {
+    Val base = expr(*e.a);
+    Val i = expr(*e.b);
+    if (!i.type.is_error() && i.type.kind != TypeKind::kInt) {
+      diags_.error(e.b->range, fmt::format("an array index must be an int, found {}",
+                                           to_string(i.type)));
+    }
+    if (base.type.is_error()) return {Type::error(), true};
+    if (base.type.kind != TypeKind::kArray) {
+      diags_.error(e.a->range, fmt::format("only arrays can be indexed; this is a {}",
+                                           to_string(base.type)));
+      return {Type::error(), true};
+    }
+    if (e.b->kind == ExprKind::kNumber && e.b->is_integer && base.type.size >= 0 &&
+        (e.b->number < 0 || e.b->number >= static_cast<double>(base.type.size))) {
+      diags_.error(e.b->range, fmt::format("index {} is out of range: the array has {} "
+                                           "element{} (indexes 0 to {})",
+                                           e.b->number, base.type.size,
+                                           base.type.size == 1 ? "" : "s", base.type.size - 1));
+    }
+    if (auto it = resolved_.find(e.a.get()); it != resolved_.end()) resolved_[&e] = it->second;
+    return {base.type.element_type(), base.variable || i.variable};
+  }
+
+  // The variable an expression names (x, a.b, v[i]), if it names one.
+  const Symbol* referenced(const Expr& e) const {
+    if (e.kind != ExprKind::kName && e.kind != ExprKind::kMember && e.kind != ExprKind::kIndex) {
+      return nullptr;
+    }
+    auto it = resolved_.find(&e);
+    return it == resolved_.end() ? nullptr : it->second;
+  }
+
+  Val derivative(const Expr& e) {
+    Val v = expr(*e.a);
+    if (v.type.is_error()) return {Type::error(), true};
+    if (e.derivative_order > 1) {
+      diags_.error(e.range, "not supported yet: derivatives of order 2 or more; introduce a "
+                            "velocity variable (v = x', a = v')");
+      return {Type::of(TypeKind::kReal), true};
+    }
+    const Symbol* s = referenced(*e.a);
+    if (s == nullptr) {
+      diags_.error(e.range, "only a variable can be differentiated; introduce a variable for "
+                            "this expression");
+      return {Type::of(TypeKind::kReal), true};
+    }
+    switch (s->kind) {
+      case SymbolKind::kVar:
+        if (v.type.kind != TypeKind::kReal) {
+          diags_.error(e.range, fmt::format("'{}' is {}; only real variables have derivatives",
+                                            s->name, to_string(v.type)));
+        }
+        break;
+      case SymbolKind::kDiscrete:
+        diags_.error(e.range, fmt::format("discrete variable '{}' has no derivative (declare "
+                                          "it with 'var' to make it continuous)",
+                                          s->name));
+        break;
+      case SymbolKind::kTime:
+        diags_.error(e.range, "the derivative of 'time' is always 1; write 1");
+        break;
+      default:
+        diags_.error(e.range, fmt::format("cannot take the derivative of {} '{}': it is a "
+                                          "constant",
+                                          kind_noun(s->kind), s->name));
+    }
+    return {Type::of(TypeKind::kReal), true};
+  }
+
+  Val unary(const Expr& e) {
+    Val v = expr(*e.a);
+    if (v.type.is_error()) return v;
+    if (e.unary_op == UnaryOp::kNot) {
+      if (v.type.kind != TypeKind::kBool) {
+        diags_.error(e.range, fmt::format("'!' needs a bool operand, found {}",
+                                          to_string(v.type)));
+        return {Type::error(), v.variable};
+      }
+      return v;
+    }
+    if (!v.type.is_numeric()) {
+      diags_.error(e.range, fmt::format("'{}' needs a number, found {}", to_string(e.unary_op),
+                                        to_string(v.type)));
+      return {Type::error(), v.variable};
+    }
+    return v;
+  }
+
+  Val binary(const Expr& e) {
+    Val l = expr(*e.a);
+    Val r = expr(*e.b);
+    bool var = l.variable || r.variable;
+    if (l.type.is_error() || r.type.is_error()) return {Type::error(), var};
+    const char* op = to_string(e.binary_op);
+    if (e.binary_op == BinaryOp::kEq && e.double_equals) op = "==";
+    auto side_error = [&](const Val& bad, const Expr& which, const char* needs) {
+      diags_.error(which.range, fmt::format("'{}' needs {}, but this operand is {}", op, needs,
+                                            to_string(bad.type)));
+      return Val{Type::error(), var};
+    };
+    switch (e.binary_op) {
+      case BinaryOp::kAdd:
+      case BinaryOp::kSub:
+      case BinaryOp::kMul:
+      case BinaryOp::kDiv:
+      case BinaryOp::kPow: {
+        if (!l.type.is_numeric()) return side_error(l, *e.a, "numbers");
+        if (!r.type.is_numeric()) return side_error(r, *e.b, "numbers");
+        bool ints = l.type.kind == TypeKind::kInt && r.type.kind == TypeKind::kInt &&
+                    e.binary_op != BinaryOp::kDiv && e.binary_op != BinaryOp::kPow;
+        return {Type::of(ints ? TypeKind::kInt : TypeKind::kReal), var};
+      }
+      case BinaryOp::kLt:
+      case BinaryOp::kLe:
+      case BinaryOp::kGt:
+      case BinaryOp::kGe:
+        if (!l.type.is_numeric()) return side_error(l, *e.a, "numbers");
+        if (!r.type.is_numeric()) return side_error(r, *e.b, "numbers");
+        return {Type::of(TypeKind::kBool), var};
+      case BinaryOp::kEq:
+      case BinaryOp::kNe: {
+        bool ok = (l.type.is_numeric() && r.type.is_numeric()) ||
+                  (l.type.kind == TypeKind::kBool && r.type.kind == TypeKind::kBool);
+        if (!ok) {
+          diags_.error(e.range, fmt::format("'{}' compares two numbers or two bools, not {} "
+                                            "and {}",
+                                            op, to_string(l.type), to_string(r.type)));
+          return {Type::error(), var};
+        }
+        return {Type::of(TypeKind::kBool), var};
+      }
+      case BinaryOp::kAnd:
+      case BinaryOp::kOr:
+        if (l.type.kind != TypeKind::kBool) return side_error(l, *e.a, "bools");
+        if (r.type.kind != TypeKind::kBool) return side_error(r, *e.b, "bools");
+        return {Type::of(TypeKind::kBool), var};
+    }
+    return {Type::error(), var};
+  }
+
+  Val conditional(const Expr& e) {
+    Val c = expr(*e.a);
+    Val a = expr(*e.b);
+    Val b = expr(*e.c);
+    bool var = c.variable || a.variable || b.variable;
+    if (!c.type.is_error() && c.type.kind != TypeKind::kBool) {
+      diags_.error(e.a->range, fmt::format("the condition of '?:' must be bool, found {}",
+                                           to_string(c.type)));
+    }
+    if (a.type.is_error() || b.type.is_error()) return {Type::error(), var};
+    if (a.type.is_numeric() && b.type.is_numeric()) {
+      bool ints = a.type.kind == TypeKind::kInt && b.type.kind == TypeKind::kInt;
+      return {Type::of(ints ? TypeKind::kInt : TypeKind::kReal), var};
+    }
+    if (a.type.kind == TypeKind::kBool && b.type.kind == TypeKind::kBool) return {a.type, var};
+    diags_.error(e.range, fmt::format("the two branches of '?:' must have the same type, found "
+                                      "{} and {}",
+                                      to_string(a.type), to_string(b.type)));
+    return {Type::error(), var};
+  }
+
+  Val sum(const Expr& e) {
+    range_bounds(*e.a, *e.b, "sum");
+    SymbolTable index;
+    index.emplace(e.text, Symbol{SymbolKind::kLoopIndex, e.text, e.name_range,
+                                 Type::of(TypeKind::kInt)});
+    scopes_.push_back(&index);
+    Val v = expr(*e.c);
+    scopes_.pop_back();
+    if (!v.type.is_error() && !v.type.is_numeric()) {
+      diags_.error(e.c->range, fmt::format("'sum' adds numbers, found {}", to_string(v.type)));
+      return {Type::error(), v.variable};
+    }
+    return v;
+  }
+
+  // ------------------------------------------------------------------ calls
+
+  std::vector<ParamSig> signature_of_params(const std::vector<Param>& params) {
+    std::vector<ParamSig> sig;
+    for (const auto& p : params) {
+      auto it = param_types_.find(&p);
+      Type t = it != param_types_.end() ? it->second : declared_param_type(p);
+      sig.push_back({p.name, t, p.default_value != nullptr, p.range});
+    }
+    return sig;
+  }
+
+  // The type of a parameter without re-checking its default (already checked once).
+  Type declared_param_type(const Param& p) {
+    if (p.type.base != BaseType::kInferred) return scalar_quiet(p.type);
+    if (!p.default_value) return Type::of(TypeKind::kReal);
+    const Expr& d = *p.default_value;
+    if (d.kind == ExprKind::kBool) return Type::of(TypeKind::kBool);
+    if (d.kind == ExprKind::kString) return Type::of(TypeKind::kString);
+    if (d.kind == ExprKind::kBinary && (d.binary_op >= BinaryOp::kEq)) {
+      return Type::of(TypeKind::kBool);
+    }
+    return Type::of(TypeKind::kReal);
+  }
+
+  Type scalar_quiet(const TypeName& t) {
+    switch (t.base) {
+      case BaseType::kInt: return Type::of(TypeKind::kInt);
+      case BaseType::kBool: return Type::of(TypeKind::kBool);
+      case BaseType::kString: return Type::of(TypeKind::kString);
+      case BaseType::kClass: {
+        const ClassInfo* c = find_class(t.class_name);
+        return c ? Type::object(c) : Type::error();
+      }
+      default: return Type::of(TypeKind::kReal);
+    }
+  }
+
+  std::vector<ParamSig> signature_of_class(const ClassInfo& cls) {
+    std::vector<ParamSig> sig;
+    for (const auto& p : cls.params) {
+      bool def = p.param ? p.param->default_value != nullptr : false;
+      if (cls.native) {
+        for (const auto& np : cls.native->params) {
+          if (np.name == p.name) def = np.has_default;
+        }
+      }
+      sig.push_back({p.name, p.type, def, p.range});
+    }
+    return sig;
+  }
+
+  std::vector<ParamSig> signature_of_native(const NativeFunctionDecl& f) {
+    std::vector<ParamSig> sig;
+    for (const auto& p : f.params) sig.push_back({p.name, Type::of(p.type), p.has_default, {}});
+    return sig;
+  }
+
+  // Matches arguments to parameters (positional first, then by name) and checks types.
+  void check_args(const std::vector<ParamSig>& sig, const std::vector<Argument>& args,
+                  SourceRange call_range, const std::string& what, SourceRange decl_range,
+                  bool allow_named) {
+    std::vector<const Argument*> bound(sig.size(), nullptr);
+    bool seen_named = false;
+    size_t positional = 0;
+    bool ok = true;
+    for (const auto& a : args) {
+      if (a.name.empty()) {
+        if (seen_named) {
+          diags_.error(a.value->range, "a positional argument cannot follow a named one");
+          ok = false;
+          continue;
+        }
+        if (positional >= sig.size()) {
+          auto* d = diags_.error(a.value->range,
+                                 fmt::format("too many arguments for {}: it takes {}, given {}",
+                                             what, sig.size(), count_positional(args)));
+          Diagnostics::note(d, decl_range, "declared here");
+          return;
+        }
+        bound[positional++] = &a;
+        continue;
+      }
+      seen_named = true;
+      if (!allow_named) {
+        diags_.error(a.name_range, "named arguments are not allowed here");
+        ok = false;
+        continue;
+      }
+      auto it = std::find_if(sig.begin(), sig.end(), [&](const ParamSig& p) {
+        return p.name == a.name;
+      });
+      if (it == sig.end()) {
+        std::vector<std::string> names;
+        for (const auto& p : sig) names.push_back(p.name);
+        std::string hint = closest_name(a.name, names);
+        auto* d = diags_.error(a.name_range,
+                               hint.empty()
+                                   ? fmt::format("{} has no parameter '{}'", what, a.name)
+                                   : fmt::format("{} has no parameter '{}'; did you mean '{}'?",
+                                                 what, a.name, hint));
+        Diagnostics::note(d, decl_range, "declared here");
+        ok = false;
+        continue;
+      }
+      size_t k = static_cast<size_t>(it - sig.begin());
+      if (bound[k] != nullptr) {
+        diags_.error(a.name_range, fmt::format("parameter '{}' of {} is given twice", a.name,
+                                               what));
+        ok = false;
+        continue;
+      }
+      bound[k] = &a;
+    }
+    for (size_t k = 0; k < sig.size(); ++k) {
+      if (bound[k] == nullptr) {
+        if (!sig[k].has_default && ok) {
+          auto* d = diags_.error(call_range,
+                                 fmt::format("missing argument '{}' for {} (it has no default)",
+                                             sig[k].name, what));
+          Diagnostics::note(d, sig[k].range.valid() ? sig[k].range : decl_range,
+                            "parameter declared here");
+        }
+        continue;
+      }
+      Val v = expr(*bound[k]->value);
+      expect_assignable(sig[k].type, v.type, bound[k]->value->range,
+                        fmt::format("argument '{}' of {}", sig[k].name, what));
+    }
+    // Arguments that were not bound (errors above) are still checked for their own errors.
+    for (const auto& a : args) {
+      if (std::find(bound.begin(), bound.end(), &a) == bound.end()) expr(*a.value);
+    }
+  }
+
+  static size_t count_positional(const std::vector<Argument>& args) {
+    return static_cast<size_t>(std::count_if(args.begin(), args.end(),
+                                             [](const Argument& a) { return a.name.empty(); }));
+  }
+
+  void arity_exact(const std::string& fname, size_t want, const Expr& e) {
+    if (e.args.size() == want) return;
+    diags_.error(e.range, fmt::format("'{}' takes {} argument{}, given {}", fname, want,
+                                      want == 1 ? "" : "s", e.args.size()));
+  }
+
+  Val call(const Expr& e, bool as_agent) {
+    const Expr& callee = *e.a;
+    if (callee.kind == ExprKind::kName) {
+      const std::string& n = callee.text;
+      const Symbol* s = lookup(n);
+      if (s == nullptr || s->kind == SymbolKind::kBuiltinFunction) {
+        if (n == "prev") return prev(e);
+        if (n == "print") {
+          if (!as_agent) {
+            diags_.error(e.range, "'print' is an agent; it has no value to use in an expression");
+            return {Type::error(), true};
+          }
+          for (const auto& a : e.args) {
+            Val v = expr(*a.value);
+            if (v.type.kind == TypeKind::kObject || v.type.kind == TypeKind::kArray) {
+              diags_.error(a.value->range, fmt::format("print shows strings, numbers and bools, "
+                                                       "not {}",
+                                                       to_string(v.type)));
+            }
+          }
+          return {Type::of(TypeKind::kVoid), true};
+        }
+        if (const MathBuiltin* m = find_math(n)) {
+          arity_exact(n, m->arity, e);
+          bool var = false;
+          for (const auto& a : e.args) {
+            if (!a.name.empty()) diags_.error(a.name_range, "math functions take no named arguments");
+            Val v = expr(*a.value);
+            var = var || v.variable;
+            if (!v.type.is_error() && !v.type.is_numeric()) {
+              diags_.error(a.value->range, fmt::format("'{}' needs numbers, found {}", n,
+                                                       to_string(v.type)));
+            }
+          }
+          return {Type::of(TypeKind::kReal), var};
+        }
+        std::vector<std::string> fns;
+        for (const auto& m : kMath) fns.push_back(m.name);
+        for (const auto& name : visible_names()) fns.push_back(name);
+        std::string hint = closest_name(n, fns);
+        diags_.error(callee.range,
+                     hint.empty() ? fmt::format("unknown function '{}'", n)
+                                  : fmt::format("unknown function '{}'; did you mean '{}'?", n,
+                                                hint));
+        for (const auto& a : e.args) expr(*a.value);
+        return {Type::error(), true};
+      }
+      return call_symbol(*s, e, callee.range, cls_);
+    }
+    if (callee.kind == ExprKind::kMember) {
+      Val base = expr(*callee.a);
+      const Symbol* s = member_symbol(callee, base.type);
+      if (s == nullptr) {
+        for (const auto& a : e.args) expr(*a.value);
+        return {Type::error(), true};
+      }
+      return call_symbol(*s, e, callee.name_range, base.type.cls);
+    }
+    diags_.error(callee.range, "only functions and methods can be called");
+    return {Type::error(), true};
+  }
+
+  Val call_symbol(const Symbol& s, const Expr& e, SourceRange callee_range,
+                  const ClassInfo* owner) {
+    switch (s.kind) {
+      case SymbolKind::kMethod: {
+        auto sig = s.native ? signature_of_native(*s.native) : signature_of_params(s.node->params);
+        check_args(sig, e.args, e.range, fmt::format("method '{}'", s.name), s.range, true);
+        return {Type::of(TypeKind::kVoid), true};
+      }
+      case SymbolKind::kFunction:
+      case SymbolKind::kNativeFunction: {
+        auto sig = s.native ? signature_of_native(*s.native) : signature_of_params(s.node->params);
+        check_args(sig, e.args, e.range, fmt::format("function '{}'", s.name), s.range, true);
+        Type t = s.native ? Type::of(s.native->result)
+                          : function_result(*s.node, s.owner ? s.owner : owner);
+        return {t, true};
+      }
+      default:
+        diags_.error(callee_range, fmt::format("'{}' is a {} ({}), not a function or method",
+                                               s.name, kind_noun(s.kind), to_string(s.type)));
+        for (const auto& a : e.args) expr(*a.value);
+        return {Type::error(), true};
+    }
+  }
+
+  Val prev(const Expr& e) {
+    if (e.args.size() != 1) {
+      arity_exact("prev", 1, e);
+      for (const auto& a : e.args) expr(*a.value);
+      return {Type::error(), true};
+    }
+    const Expr& arg = *e.args[0].value;
+    Val v = expr(arg);
+    if (v.type.is_error()) return {Type::error(), true};
+    const Symbol* s = referenced(arg);
+    if (s == nullptr || (s->kind != SymbolKind::kVar && s->kind != SymbolKind::kDiscrete)) {
+      std::string what = s ? fmt::format("{} '{}'", kind_noun(s->kind), s->name)
+                           : std::string("an expression");
+      diags_.error(arg.range, fmt::format("prev() needs a variable; this is {}", what));
+      return {Type::error(), true};
+    }
+    return {v.type, true};
+  }
+
+  const Compilation& comp_;
+  const NativeDecls& natives_;
+  Diagnostics& diags_;
+  CheckResult result_;
+  SymbolTable native_functions_;
+  SymbolTable builtins_ = {
+      {"time", Symbol{SymbolKind::kTime, "time", {}, Type::of(TypeKind::kReal)}},
+  };
+  const ClassInfo* cls_ = nullptr;
+  std::vector<const SymbolTable*> scopes_;
+  std::unordered_map<const Param*, Type> param_types_;
+  std::unordered_map<const Expr*, const Symbol*> resolved_;
+  std::unordered_map<const Node*, std::optional<Type>> function_types_;
+};
+
+}  // namespace
+
+CheckResult check(const Compilation& comp, const NativeDecls& natives, Diagnostics& diags) {
+  return Checker(comp, natives, diags).run();
+}
+
+}  // namespace hcc::lang

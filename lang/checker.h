@@ -1,0 +1,82 @@
+// The checker: name resolution and typing for a loaded program.
+//
+// It resolves every name through local scopes (new, forall, sum, block locals), method
+// and function parameters, the members of the enclosing class and its bases, and the
+// global scope (classes, functions and top-level declarations of every loaded file, then
+// native declarations, then builtins such as `time`, `prev` and the math functions).
+// Models are declarative, so a name may be used before its declaration in the same scope.
+// It reports unknown names (with "did you mean"), duplicates (with a note at the first),
+// wrong arity, type misuse, `prev`/derivative misuse, bad inheritance; it keeps going
+// after an error (an erroneous expression gets the error type, which silences follow-on
+// messages) until Diagnostics' cap.
+//
+// The result (ClassInfo per class) is what the runtime's instantiator walks later.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lang/ast.h"
+#include "lang/diagnostics.h"
+#include "lang/loader.h"
+#include "lang/types.h"
+
+namespace hcc::lang {
+
+enum class SymbolKind {
+  kParam,          // class/method/function parameter: a constant
+  kVar,            // var: continuous (or algebraic) variable
+  kDiscrete,       // discrete variable
+  kObject,         // sub-object field
+  kMethod,         // agent method
+  kFunction,       // value function
+  kClass,          // a class name
+  kLoopIndex,      // forall / sum index: an int constant
+  kTime,           // the clock
+  kBuiltinFunction,
+  kNativeFunction,
+};
+
+struct Symbol {
+  SymbolKind kind;
+  std::string name;
+  SourceRange range;     // where it is declared (invalid for builtins)
+  Type type;             // value type (for kMethod: kVoid)
+  const Node* node = nullptr;         // declaring node (var, object, method, function, class)
+  const Param* param = nullptr;       // kParam
+  const Declarator* declarator = nullptr;
+  const NativeFunctionDecl* native = nullptr;
+  const ClassInfo* owner = nullptr;   // the class that declares a member
+};
+
+/// A checked class: its members (own and inherited), in one table.
+struct ClassInfo {
+  std::string name;
+  const Node* node = nullptr;                   // null for native classes
+  const NativeClassDecl* native = nullptr;      // non-null for native classes
+  const ClassInfo* base = nullptr;
+  std::vector<Symbol> params;                   // constructor parameters, in order
+  std::map<std::string, Symbol> members;        // own members, including params
+  SourceRange range;
+
+  /// Looks a member up here, then in the bases.
+  const Symbol* find(const std::string& name) const;
+  bool is_subclass_of(const ClassInfo* other) const;
+};
+
+/// The outcome of checking: class table and global symbols.
+struct CheckResult {
+  std::map<std::string, std::unique_ptr<ClassInfo>> classes;
+  std::map<std::string, Symbol> globals;
+  bool ok = false;
+};
+
+/// Checks every program of `comp` (imports first). Errors go to `diags`.
+CheckResult check(const Compilation& comp, const NativeDecls& natives, Diagnostics& diags);
+
+/// The closest candidate to `name` within an edit distance that scales with its length.
+std::string closest_name(const std::string& name, const std::vector<std::string>& candidates);
+
+}  // namespace hcc::lang

@@ -1,0 +1,22 @@
+# hcc_solver: numerical core. Knows nothing of syntax (no dependency on lang).
+# Public headers expose only the standard library (and fmt via StructureResult messages);
+# Eigen, Boost.Graph and SUNDIALS stay private implementation details.
+add_library(hcc_solver STATIC
+  expr.cc
+  derivative.cc
+  tape.cc
+  structure.cc
+)
+target_include_directories(hcc_solver PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(hcc_solver
+  PUBLIC fmt::fmt
+  PRIVATE
+    Eigen3::Eigen
+    Boost::headers
+    SUNDIALS::ida_shared
+    SUNDIALS::nvecserial_shared
+    SUNDIALS::sunmatrixdense_shared
+    SUNDIALS::sunmatrixsparse_shared
+    SUNDIALS::sunlinsoldense_shared
+    SUNDIALS::sunlinsolklu_shared)
+hcc_warnings(hcc_solver)

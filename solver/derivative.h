@@ -1,0 +1,53 @@
+// Symbolic partial derivatives on the expression graph.
+//
+// Design: forward-mode differentiation over the topological order of one expression, building
+// new nodes in the same pool. Because the pool hash-conses and folds `x*0`, a derivative
+// shares every subexpression with its primal (d sin(x) = cos(x) * dx reuses nothing new but
+// `cos(x)`), and terms that do not depend on the slot vanish structurally, which is what gives
+// sparse Jacobians their pattern. Piecewise functions get their one-sided classical
+// derivatives (abs -> sign, min/max/select -> the active branch, floor/ceil/sign and
+// comparisons -> 0); native calls use their registered gradient. Second derivatives through
+// native functions are not supported (their gradient has no gradient).
+#pragma once
+
+#include <cstdint>
+#include <unordered_map>
+
+#include "solver/expr.h"
+
+namespace hcc::solver {
+
+/// Which leaf a derivative is taken with respect to.
+enum class SlotKind : std::uint8_t { kVar, kDer };
+
+/// A differentiation variable: `Var(index)` (y_i) or `Der(index)` (y'_i).
+struct Slot {
+  SlotKind kind = SlotKind::kVar;
+  int index = 0;
+  static constexpr Slot var(int i) { return Slot{SlotKind::kVar, i}; }
+  static constexpr Slot der(int i) { return Slot{SlotKind::kDer, i}; }
+  friend constexpr bool operator==(Slot, Slot) = default;
+};
+
+/// Differentiates many expressions with respect to one slot, sharing the work: the memo of
+/// already differentiated nodes persists across calls.
+class Differentiator {
+ public:
+  Differentiator(ExprPool& pool, Slot wrt) : pool_(pool), wrt_(wrt) {}
+  /// d e / d wrt, as a node of the same pool. Throws std::runtime_error for a native function
+  /// without gradient and for derivatives of native gradients.
+  ExprId operator()(ExprId e);
+
+ private:
+  ExprId rule(ExprId id);
+  ExprId d(std::int32_t node) const { return memo_.at(node); }
+
+  ExprPool& pool_;
+  Slot wrt_;
+  std::unordered_map<std::int32_t, ExprId> memo_;
+};
+
+/// Convenience: d e / d wrt.
+ExprId differentiate(ExprPool& pool, ExprId e, Slot wrt);
+
+}  // namespace hcc::solver

@@ -1,0 +1,498 @@
+#include "solver/expr.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_set>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "solver/ops.h"
+
+namespace hcc::solver {
+
+std::string_view op_name(Op op) {
+  switch (op) {
+    case Op::kConst: return "const";
+    case Op::kVar: return "var";
+    case Op::kDer: return "der";
+    case Op::kParam: return "param";
+    case Op::kTime: return "t";
+    case Op::kNeg: return "-";
+    case Op::kSin: return "sin";
+    case Op::kCos: return "cos";
+    case Op::kTan: return "tan";
+    case Op::kAsin: return "asin";
+    case Op::kAcos: return "acos";
+    case Op::kAtan: return "atan";
+    case Op::kExp: return "exp";
+    case Op::kLog: return "log";
+    case Op::kLog10: return "log10";
+    case Op::kSqrt: return "sqrt";
+    case Op::kAbs: return "abs";
+    case Op::kSinh: return "sinh";
+    case Op::kCosh: return "cosh";
+    case Op::kTanh: return "tanh";
+    case Op::kFloor: return "floor";
+    case Op::kCeil: return "ceil";
+    case Op::kSign: return "sign";
+    case Op::kNot: return "!";
+    case Op::kPowInt: return "powi";
+    case Op::kAdd: return "+";
+    case Op::kSub: return "-";
+    case Op::kMul: return "*";
+    case Op::kDiv: return "/";
+    case Op::kPow: return "pow";
+    case Op::kAtan2: return "atan2";
+    case Op::kMin: return "min";
+    case Op::kMax: return "max";
+    case Op::kHypot: return "hypot";
+    case Op::kLt: return "<";
+    case Op::kLe: return "<=";
+    case Op::kGt: return ">";
+    case Op::kGe: return ">=";
+    case Op::kEq: return "==";
+    case Op::kNe: return "!=";
+    case Op::kAnd: return "&&";
+    case Op::kOr: return "||";
+    case Op::kSelect: return "select";
+    case Op::kCall: return "call";
+    case Op::kCallGrad: return "call_grad";
+  }
+  return "?";
+}
+
+int op_arity(Op op) {
+  if (op <= Op::kTime) return 0;
+  if (is_unary(op) || op == Op::kPowInt) return 1;
+  if (is_binary(op)) return 2;
+  if (op == Op::kSelect) return 3;
+  return -1;
+}
+
+std::size_t ExprPool::KeyHash::operator()(const Key& k) const {
+  // FNV-1a over the fields; good enough for an arena of at most a few million nodes.
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](std::uint64_t v) {
+    h ^= v;
+    h *= 1099511628211ull;
+  };
+  mix(static_cast<std::uint64_t>(k.op));
+  mix(static_cast<std::uint32_t>(k.a));
+  mix(static_cast<std::uint32_t>(k.b));
+  mix(static_cast<std::uint32_t>(k.c));
+  mix(static_cast<std::uint32_t>(k.aux));
+  mix(k.bits);
+  return static_cast<std::size_t>(h);
+}
+
+ExprPool::ExprPool() {
+  zero_ = constant(0.0);
+  one_ = constant(1.0);
+}
+
+ExprId ExprPool::intern(const Node& n) {
+  Key key{n.op, n.a, n.b, n.c, n.aux, std::bit_cast<std::uint64_t>(n.value)};
+  auto it = index_.find(key);
+  if (it != index_.end()) return ExprId{it->second};
+  auto id = static_cast<std::int32_t>(nodes_.size());
+  nodes_.push_back(n);
+  index_.emplace(key, id);
+  return ExprId{id};
+}
+
+void ExprPool::check(ExprId id) const {
+  if (!id.valid() || static_cast<std::size_t>(id.index) >= nodes_.size()) {
+    throw std::invalid_argument(fmt::format("ExprPool: invalid expression id {}", id.index));
+  }
+}
+
+ExprId ExprPool::constant(double v) {
+  Node n;
+  n.op = Op::kConst;
+  n.value = v;
+  return intern(n);
+}
+
+static Node slot_node(Op op, int slot) {
+  if (slot < 0) throw std::invalid_argument(fmt::format("ExprPool: negative slot {}", slot));
+  Node n;
+  n.op = op;
+  n.aux = slot;
+  return n;
+}
+
+ExprId ExprPool::var(int slot) { return intern(slot_node(Op::kVar, slot)); }
+ExprId ExprPool::der(int slot) { return intern(slot_node(Op::kDer, slot)); }
+ExprId ExprPool::param(int slot) { return intern(slot_node(Op::kParam, slot)); }
+ExprId ExprPool::time() {
+  Node n;
+  n.op = Op::kTime;
+  return intern(n);
+}
+
+std::optional<double> ExprPool::constant_value(ExprId id) const {
+  check(id);
+  const Node& n = node(id);
+  if (n.op == Op::kConst) return n.value;
+  return std::nullopt;
+}
+
+bool ExprPool::is_constant(ExprId id, double v) const {
+  auto c = constant_value(id);
+  return c.has_value() && *c == v;
+}
+
+ExprId ExprPool::add(ExprId a, ExprId b) { return binary(Op::kAdd, a, b); }
+ExprId ExprPool::sub(ExprId a, ExprId b) { return binary(Op::kSub, a, b); }
+ExprId ExprPool::mul(ExprId a, ExprId b) { return binary(Op::kMul, a, b); }
+ExprId ExprPool::div(ExprId a, ExprId b) { return binary(Op::kDiv, a, b); }
+ExprId ExprPool::neg(ExprId a) { return unary(Op::kNeg, a); }
+
+ExprId ExprPool::pow(ExprId a, ExprId b) {
+  auto e = constant_value(b);
+  if (e && std::nearbyint(*e) == *e && std::fabs(*e) <= 1024.0) {
+    return powi(a, static_cast<int>(*e));
+  }
+  if (e && *e == 0.5) return unary(Op::kSqrt, a);
+  return binary(Op::kPow, a, b);
+}
+
+ExprId ExprPool::powi(ExprId a, int n) {
+  check(a);
+  if (n == 0) return one_;
+  if (n == 1) return a;
+  if (auto c = constant_value(a)) return constant(hcc::solver::powi(*c, n));
+  Node node_value;
+  node_value.op = Op::kPowInt;
+  node_value.a = a.index;
+  node_value.aux = n;
+  return intern(node_value);
+}
+
+ExprId ExprPool::unary(Op op, ExprId a) {
+  check(a);
+  if (!is_unary(op)) {
+    throw std::invalid_argument(fmt::format("ExprPool::unary: `{}` is not unary", op_name(op)));
+  }
+  return fold_unary(op, a);
+}
+
+ExprId ExprPool::fold_unary(Op op, ExprId a) {
+  if (auto c = constant_value(a)) return constant(apply_unary(op, *c));
+  const Node& na = node(a);
+  if (op == Op::kNeg && na.op == Op::kNeg) return ExprId{na.a};
+  if (op == Op::kAbs && (na.op == Op::kAbs || na.op == Op::kNeg)) {
+    return na.op == Op::kAbs ? a : unary(Op::kAbs, ExprId{na.a});
+  }
+  Node n;
+  n.op = op;
+  n.a = a.index;
+  return intern(n);
+}
+
+ExprId ExprPool::binary(Op op, ExprId a, ExprId b) {
+  check(a);
+  check(b);
+  if (!is_binary(op)) {
+    throw std::invalid_argument(fmt::format("ExprPool::binary: `{}` is not binary", op_name(op)));
+  }
+  return fold_binary(op, a, b);
+}
+
+ExprId ExprPool::fold_binary(Op op, ExprId a, ExprId b) {
+  auto ca = constant_value(a);
+  auto cb = constant_value(b);
+  if (ca && cb) return constant(apply_binary(op, *ca, *cb));
+  switch (op) {
+    case Op::kAdd:
+      if (ca && *ca == 0.0) return b;
+      if (cb && *cb == 0.0) return a;
+      if (node(b).op == Op::kNeg) return sub(a, ExprId{node(b).a});
+      if (node(a).op == Op::kNeg) return sub(b, ExprId{node(a).a});
+      break;
+    case Op::kSub:
+      if (cb && *cb == 0.0) return a;
+      if (ca && *ca == 0.0) return neg(b);
+      if (a == b) return zero_;
+      if (node(b).op == Op::kNeg) return add(a, ExprId{node(b).a});
+      break;
+    case Op::kMul:
+      // x*0 = 0 deliberately ignores inf*0 = nan: derivatives rely on it to vanish.
+      if ((ca && *ca == 0.0) || (cb && *cb == 0.0)) return zero_;
+      if (ca && *ca == 1.0) return b;
+      if (cb && *cb == 1.0) return a;
+      if (ca && *ca == -1.0) return neg(b);
+      if (cb && *cb == -1.0) return neg(a);
+      if (a == b) return powi(a, 2);
+      if (node(a).op == Op::kNeg && node(b).op == Op::kNeg) {
+        return mul(ExprId{node(a).a}, ExprId{node(b).a});
+      }
+      if (node(a).op == Op::kNeg) return neg(mul(ExprId{node(a).a}, b));
+      if (node(b).op == Op::kNeg) return neg(mul(a, ExprId{node(b).a}));
+      break;
+    case Op::kDiv:
+      if (ca && *ca == 0.0) return zero_;
+      if (cb && *cb == 1.0) return a;
+      if (cb && *cb == -1.0) return neg(a);
+      if (a == b) return one_;
+      break;
+    case Op::kPow:
+      return pow(a, b);
+    case Op::kMin:
+    case Op::kMax:
+      if (a == b) return a;
+      break;
+    default:
+      break;
+  }
+  if (is_commutative(op) && b.index < a.index) std::swap(a, b);
+  Node n;
+  n.op = op;
+  n.a = a.index;
+  n.b = b.index;
+  return intern(n);
+}
+
+ExprId ExprPool::select(ExprId cond, ExprId if_true, ExprId if_false) {
+  check(cond);
+  check(if_true);
+  check(if_false);
+  if (auto c = constant_value(cond)) return *c != 0.0 ? if_true : if_false;
+  if (if_true == if_false) return if_true;
+  Node n;
+  n.op = Op::kSelect;
+  n.a = if_true.index;
+  n.b = if_false.index;
+  n.c = cond.index;
+  return intern(n);
+}
+
+int ExprPool::register_function(NativeFunction f) {
+  if (f.arity < 0) throw std::invalid_argument("register_function: negative arity");
+  if (!f.value) throw std::invalid_argument(fmt::format("native `{}` has no value", f.name));
+  if (find_function(f.name)) {
+    throw std::invalid_argument(fmt::format("native function `{}` registered twice", f.name));
+  }
+  functions_.push_back(std::move(f));
+  return static_cast<int>(functions_.size()) - 1;
+}
+
+std::optional<int> ExprPool::find_function(std::string_view name) const {
+  for (std::size_t i = 0; i < functions_.size(); ++i) {
+    if (functions_[i].name == name) return static_cast<int>(i);
+  }
+  return std::nullopt;
+}
+
+const NativeFunction& ExprPool::function(int id) const {
+  if (id < 0 || static_cast<std::size_t>(id) >= functions_.size()) {
+    throw std::invalid_argument(fmt::format("ExprPool: invalid function id {}", id));
+  }
+  return functions_[static_cast<std::size_t>(id)];
+}
+
+ExprId ExprPool::intern_call(Op op, int function_id, int k, std::span<const ExprId> args) {
+  const NativeFunction& f = function(function_id);
+  if (static_cast<int>(args.size()) != f.arity) {
+    throw std::invalid_argument(fmt::format("native `{}` takes {} arguments, got {}", f.name,
+                                            f.arity, args.size()));
+  }
+  std::vector<std::int32_t> key{static_cast<std::int32_t>(op), function_id, k};
+  for (ExprId a : args) {
+    check(a);
+    key.push_back(a.index);
+  }
+  auto it = call_index_.find(key);
+  if (it != call_index_.end()) return ExprId{it->second};
+  Node n;
+  n.op = op;
+  n.aux = function_id;
+  n.a = static_cast<std::int32_t>(args_.size());
+  n.b = f.arity;
+  n.c = op == Op::kCallGrad ? k : -1;
+  for (ExprId a : args) args_.push_back(a.index);
+  auto id = static_cast<std::int32_t>(nodes_.size());
+  nodes_.push_back(n);
+  call_index_.emplace(std::move(key), id);
+  return ExprId{id};
+}
+
+ExprId ExprPool::call(int function_id, std::span<const ExprId> args) {
+  return intern_call(Op::kCall, function_id, -1, args);
+}
+
+ExprId ExprPool::call_gradient(int function_id, int k, std::span<const ExprId> args) {
+  const NativeFunction& f = function(function_id);
+  if (k < 0 || k >= f.arity) {
+    throw std::invalid_argument(fmt::format("native `{}`: no partial {}", f.name, k));
+  }
+  if (!f.gradient) {
+    throw std::runtime_error(
+        fmt::format("native function `{}` has no gradient, so it cannot be differentiated",
+                    f.name));
+  }
+  return intern_call(Op::kCallGrad, function_id, k, args);
+}
+
+std::span<const std::int32_t> ExprPool::call_args(ExprId id) const {
+  check(id);
+  const Node& n = node(id);
+  if (n.op != Op::kCall && n.op != Op::kCallGrad) return {};
+  return std::span<const std::int32_t>(args_).subspan(static_cast<std::size_t>(n.a),
+                                                      static_cast<std::size_t>(n.b));
+}
+
+std::vector<ExprId> ExprPool::children(ExprId id) const {
+  check(id);
+  const Node& n = node(id);
+  std::vector<ExprId> out;
+  if (n.op == Op::kCall || n.op == Op::kCallGrad) {
+    for (std::int32_t a : call_args(id)) out.push_back(ExprId{a});
+    return out;
+  }
+  if (n.op == Op::kSelect) return {ExprId{n.c}, ExprId{n.a}, ExprId{n.b}};
+  if (n.a >= 0) out.push_back(ExprId{n.a});
+  if (n.b >= 0) out.push_back(ExprId{n.b});
+  return out;
+}
+
+std::string ExprPool::to_string(ExprId id) const {
+  // Rendered bottom-up over the topological order, so deep graphs do not recurse.
+  std::vector<std::int32_t> order = topological_order(*this, std::span<const ExprId>(&id, 1));
+  std::unordered_map<std::int32_t, std::string> text;
+  auto of = [&text](std::int32_t i) -> const std::string& { return text.at(i); };
+  for (std::int32_t i : order) {
+    const Node& n = nodes_[static_cast<std::size_t>(i)];
+    std::string s;
+    switch (n.op) {
+      case Op::kConst: s = fmt::format("{}", n.value); break;
+      case Op::kVar: s = fmt::format("y[{}]", n.aux); break;
+      case Op::kDer: s = fmt::format("y'[{}]", n.aux); break;
+      case Op::kParam: s = fmt::format("p[{}]", n.aux); break;
+      case Op::kTime: s = "t"; break;
+      case Op::kNeg: s = fmt::format("(-{})", of(n.a)); break;
+      case Op::kNot: s = fmt::format("(!{})", of(n.a)); break;
+      case Op::kPowInt: s = fmt::format("({}^{})", of(n.a), n.aux); break;
+      case Op::kSelect:
+        s = fmt::format("select({}, {}, {})", of(n.c), of(n.a), of(n.b));
+        break;
+      case Op::kCall:
+      case Op::kCallGrad: {
+        std::string args;
+        for (std::int32_t a : call_args(ExprId{i})) {
+          if (!args.empty()) args += ", ";
+          args += of(a);
+        }
+        const std::string& name = functions_[static_cast<std::size_t>(n.aux)].name;
+        s = n.op == Op::kCall ? fmt::format("{}({})", name, args)
+                              : fmt::format("d{}/d{}({})", name, n.c, args);
+        break;
+      }
+      default:
+        if (is_unary(n.op)) {
+          s = fmt::format("{}({})", op_name(n.op), of(n.a));
+        } else if (n.op == Op::kPow || n.op == Op::kAtan2 || n.op == Op::kMin ||
+                   n.op == Op::kMax || n.op == Op::kHypot) {
+          s = fmt::format("{}({}, {})", op_name(n.op), of(n.a), of(n.b));
+        } else {
+          s = fmt::format("({} {} {})", of(n.a), op_name(n.op), of(n.b));
+        }
+    }
+    text.emplace(i, std::move(s));
+  }
+  return text.at(id.index);
+}
+
+std::vector<std::int32_t> topological_order(const ExprPool& pool, std::span<const ExprId> roots) {
+  std::vector<std::int32_t> order;
+  std::unordered_set<std::int32_t> done;
+  // Explicit DFS stack of (node, next child index).
+  std::vector<std::pair<std::int32_t, std::size_t>> stack;
+  std::vector<std::vector<ExprId>> kids;
+  for (ExprId root : roots) {
+    if (!root.valid() || static_cast<std::size_t>(root.index) >= pool.size()) {
+      throw std::invalid_argument("topological_order: invalid root");
+    }
+    if (done.count(root.index) != 0) continue;
+    stack.emplace_back(root.index, 0);
+    kids.push_back(pool.children(root));
+    while (!stack.empty()) {
+      auto& [id, next] = stack.back();
+      const std::vector<ExprId>& ch = kids.back();
+      if (next < ch.size()) {
+        std::int32_t child = ch[next++].index;
+        if (done.count(child) == 0) {
+          stack.emplace_back(child, 0);
+          kids.push_back(pool.children(ExprId{child}));
+        }
+        continue;
+      }
+      // Shared nodes can be pushed twice along different paths before either finishes.
+      if (done.insert(id).second) order.push_back(id);
+      stack.pop_back();
+      kids.pop_back();
+    }
+  }
+  return order;
+}
+
+Incidence incidence(const ExprPool& pool, ExprId root) {
+  Incidence inc;
+  for (std::int32_t i : topological_order(pool, std::span<const ExprId>(&root, 1))) {
+    const Node& n = pool.node(ExprId{i});
+    switch (n.op) {
+      case Op::kVar: inc.vars.push_back(n.aux); break;
+      case Op::kDer: inc.ders.push_back(n.aux); break;
+      case Op::kParam: inc.params.push_back(n.aux); break;
+      case Op::kTime: inc.time = true; break;
+      default: break;
+    }
+  }
+  std::sort(inc.vars.begin(), inc.vars.end());
+  std::sort(inc.ders.begin(), inc.ders.end());
+  std::sort(inc.params.begin(), inc.params.end());
+  return inc;
+}
+
+double evaluate(const ExprPool& pool, ExprId root, const EvalPoint& at) {
+  std::unordered_map<std::int32_t, double> value;
+  auto v = [&value](std::int32_t i) { return value.at(i); };
+  std::vector<double> args;
+  std::vector<double> grad;
+  for (std::int32_t i : topological_order(pool, std::span<const ExprId>(&root, 1))) {
+    const Node& n = pool.node(ExprId{i});
+    double r = 0.0;
+    switch (n.op) {
+      case Op::kConst: r = n.value; break;
+      case Op::kVar: r = at.y[n.aux]; break;
+      case Op::kDer: r = at.yp[n.aux]; break;
+      case Op::kParam: r = at.params[n.aux]; break;
+      case Op::kTime: r = at.t; break;
+      case Op::kPowInt: r = powi(v(n.a), n.aux); break;
+      case Op::kSelect: r = apply_select(v(n.c), v(n.a), v(n.b)); break;
+      case Op::kCall:
+      case Op::kCallGrad: {
+        args.clear();
+        for (std::int32_t a : pool.call_args(ExprId{i})) args.push_back(v(a));
+        const NativeFunction& f = pool.function(n.aux);
+        if (n.op == Op::kCall) {
+          r = f.value(args.data());
+        } else {
+          grad.assign(args.size(), 0.0);
+          f.gradient(args.data(), grad.data());
+          r = grad[static_cast<std::size_t>(n.c)];
+        }
+        break;
+      }
+      default:
+        r = is_unary(n.op) ? apply_unary(n.op, v(n.a)) : apply_binary(n.op, v(n.a), v(n.b));
+    }
+    value.emplace(i, r);
+  }
+  return value.at(root.index);
+}
+
+}  // namespace hcc::solver

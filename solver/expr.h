@@ -1,0 +1,236 @@
+// Expression graph for residuals, guards and their derivatives.
+//
+// Design: every expression lives as a node in one arena (`ExprPool`) and is named by a small
+// integer (`ExprId`). Nodes are hash-consed, so structurally equal subexpressions are the
+// same node: the derivative of `sin(x)*y` reuses `sin(x)`'s node, and a tape compiled from a
+// residual and its Jacobian evaluates every shared subexpression once. Nodes are immutable
+// and never freed while the pool lives; the price is memory that grows with every distinct
+// expression ever built (a mode change builds new equations), which is fine for models of
+// thousands of equations. The graph knows nothing of syntax: unknowns are numbered slots
+// (`Var(i)` is y_i, `Der(i)` is y'_i), parameters are slots read at evaluation time (so a
+// parameter change needs no recompilation), and native functions are registered with a
+// value and an exact gradient. Constructors fold constants and apply a few identities
+// (x+0, x*1, x*0, --x) so derivatives stay small; they never reorder floating point work
+// beyond commutative operand order.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+namespace hcc::solver {
+
+/// Node kinds. Comparisons and logical operators yield 0 or 1; `kSelect(c, a, b)` is
+/// `c != 0 ? a : b`.
+enum class Op : std::uint8_t {
+  // Leaves.
+  kConst,
+  kVar,    ///< y[slot]
+  kDer,    ///< y'[slot]
+  kParam,  ///< p[slot]
+  kTime,
+  // Unary.
+  kNeg,
+  kSin,
+  kCos,
+  kTan,
+  kAsin,
+  kAcos,
+  kAtan,
+  kExp,
+  kLog,
+  kLog10,
+  kSqrt,
+  kAbs,
+  kSinh,
+  kCosh,
+  kTanh,
+  kFloor,
+  kCeil,
+  kSign,
+  kNot,
+  kPowInt,  ///< a ^ n for a constant integer n (kept in `aux`)
+  // Binary.
+  kAdd,
+  kSub,
+  kMul,
+  kDiv,
+  kPow,
+  kAtan2,
+  kMin,
+  kMax,
+  kHypot,
+  kLt,
+  kLe,
+  kGt,
+  kGe,
+  kEq,
+  kNe,
+  kAnd,
+  kOr,
+  // Ternary.
+  kSelect,
+  // Calls of registered native functions.
+  kCall,      ///< f(args)
+  kCallGrad,  ///< d f / d arg_k (args), k kept in `c`
+};
+
+/// Printable name of an operator ("sin", "+", "select", ...).
+std::string_view op_name(Op op);
+
+/// Number of fixed operands (0 for leaves, 1 unary, 2 binary, 3 select); -1 for calls.
+int op_arity(Op op);
+
+/// Handle of a node in an `ExprPool`. Cheap to copy; meaningful only with its pool.
+struct ExprId {
+  std::int32_t index = -1;
+  constexpr bool valid() const { return index >= 0; }
+  friend constexpr bool operator==(ExprId, ExprId) = default;
+};
+
+/// One node. Operands `a`, `b`, `c` are node indices (-1 when absent).
+/// kConst: `value`. kVar/kDer/kParam: `aux` = slot. kPowInt: `aux` = exponent.
+/// kCall/kCallGrad: `aux` = function id, `a` = offset of the arguments in the pool's argument
+/// list, `b` = arity, and for kCallGrad `c` = which partial.
+struct Node {
+  Op op = Op::kConst;
+  std::int32_t a = -1;
+  std::int32_t b = -1;
+  std::int32_t c = -1;
+  std::int32_t aux = 0;
+  double value = 0.0;
+};
+
+/// Value of a native function from its `arity` arguments.
+using NativeValueFn = std::function<double(const double* args)>;
+/// Writes the `arity` partial derivatives of a native function into `gradient`.
+using NativeGradientFn = std::function<void(const double* args, double* gradient)>;
+
+/// A function implemented in C++ (terrain height, motor curve, ...) with its exact gradient,
+/// so Newton and IDA get exact Jacobians through it. It must be pure.
+struct NativeFunction {
+  std::string name;
+  int arity = 0;
+  NativeValueFn value;
+  NativeGradientFn gradient;
+};
+
+/// The arena of expression nodes, with hash-consing and light simplification.
+class ExprPool {
+ public:
+  ExprPool();
+
+  /// @name Leaves
+  ///@{
+  ExprId constant(double v);
+  ExprId zero() const { return zero_; }
+  ExprId one() const { return one_; }
+  ExprId var(int slot);
+  ExprId der(int slot);
+  ExprId param(int slot);
+  ExprId time();
+  ///@}
+
+  /// @name Operators (all fold constants)
+  ///@{
+  ExprId add(ExprId a, ExprId b);
+  ExprId sub(ExprId a, ExprId b);
+  ExprId mul(ExprId a, ExprId b);
+  ExprId div(ExprId a, ExprId b);
+  ExprId neg(ExprId a);
+  /// a^b; becomes `powi` when b is a constant integer.
+  ExprId pow(ExprId a, ExprId b);
+  ExprId powi(ExprId a, int n);
+  /// Any unary op (kNeg ... kNot); kPowInt is built with `powi`.
+  ExprId unary(Op op, ExprId a);
+  /// Any binary op (kAdd ... kOr).
+  ExprId binary(Op op, ExprId a, ExprId b);
+  ExprId select(ExprId cond, ExprId if_true, ExprId if_false);
+  ///@}
+
+  /// @name Native functions
+  ///@{
+  /// Registers `f` and returns its id; a second function with the same name is an error.
+  int register_function(NativeFunction f);
+  std::optional<int> find_function(std::string_view name) const;
+  const NativeFunction& function(int id) const;
+  int num_functions() const { return static_cast<int>(functions_.size()); }
+  /// f(args); checks the arity.
+  ExprId call(int function, std::span<const ExprId> args);
+  /// The k-th partial derivative of f at args (used by differentiation).
+  ExprId call_gradient(int function, int k, std::span<const ExprId> args);
+  ///@}
+
+  /// @name Inspection
+  ///@{
+  const Node& node(ExprId id) const { return nodes_[static_cast<std::size_t>(id.index)]; }
+  /// Argument node indices of a kCall / kCallGrad node.
+  std::span<const std::int32_t> call_args(ExprId id) const;
+  /// Operand node ids of any node, in order.
+  std::vector<ExprId> children(ExprId id) const;
+  std::size_t size() const { return nodes_.size(); }
+  std::optional<double> constant_value(ExprId id) const;
+  bool is_constant(ExprId id, double v) const;
+  /// Infix rendering for messages and tests: y[0], y'[1], p[2], t.
+  std::string to_string(ExprId id) const;
+  ///@}
+
+ private:
+  struct Key {
+    Op op;
+    std::int32_t a, b, c, aux;
+    std::uint64_t bits;
+    friend bool operator==(const Key&, const Key&) = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const;
+  };
+
+  ExprId intern(const Node& n);
+  ExprId intern_call(Op op, int function, int k, std::span<const ExprId> args);
+  ExprId fold_unary(Op op, ExprId a);
+  ExprId fold_binary(Op op, ExprId a, ExprId b);
+  void check(ExprId id) const;
+
+  std::vector<Node> nodes_;
+  std::vector<std::int32_t> args_;
+  std::unordered_map<Key, std::int32_t, KeyHash> index_;
+  std::map<std::vector<std::int32_t>, std::int32_t> call_index_;
+  std::vector<NativeFunction> functions_;
+  ExprId zero_;
+  ExprId one_;
+};
+
+/// Node indices reachable from `roots`, each once, operands before users (post-order).
+/// Iterative, so deep chains (long sums) do not overflow the stack.
+std::vector<std::int32_t> topological_order(const ExprPool& pool, std::span<const ExprId> roots);
+
+/// Which slots an expression reads (sorted, unique).
+struct Incidence {
+  std::vector<int> vars;
+  std::vector<int> ders;
+  std::vector<int> params;
+  bool time = false;
+};
+Incidence incidence(const ExprPool& pool, ExprId root);
+
+/// Where an expression is evaluated. Pointers may be null when the expression does not read
+/// that kind of slot.
+struct EvalPoint {
+  const double* y = nullptr;
+  const double* yp = nullptr;
+  const double* params = nullptr;
+  double t = 0.0;
+};
+
+/// Direct (graph-walking) evaluation: for one-off values and as the reference for tapes.
+/// Allocates; the hot path is `Tape`.
+double evaluate(const ExprPool& pool, ExprId root, const EvalPoint& at);
+
+}  // namespace hcc::solver

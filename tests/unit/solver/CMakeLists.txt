@@ -1,0 +1,15 @@
+# Unit tests of hcc_solver. One executable per concept; each registers its cases with CTest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(hcc_solver_test name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE hcc_solver GTest::gtest_main)
+  hcc_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "unit;solver")
+endfunction()
+
+hcc_solver_test(expr_test)
+hcc_solver_test(derivative_test)
+hcc_solver_test(tape_test)
+hcc_solver_test(structure_test)
