@@ -136,7 +136,41 @@ Argument argument(ExprPtr e) {
   return a;
 }
 
+// In a tell the equation binds loosest: `b = p && q` means b = (p && q) and
+// `x = c ? 1 : 2` means x = (c ? 1 : 2), although in conditions `=` binds tighter than
+// `&&` (so `if y = 0 && v < 0` reads naturally). The grammar parses one precedence; this
+// rotates an unparenthesised leading equation `(x = a) op ...` under &&, || or ?: to
+// the top.
+ExprPtr equation_on_top(ExprPtr top) {
+  auto loose = [](const Expr& e) {
+    if (e.parenthesized) return false;
+    if (e.kind == ExprKind::kConditional) return true;
+    return e.kind == ExprKind::kBinary &&
+           (e.binary_op == BinaryOp::kAnd || e.binary_op == BinaryOp::kOr);
+  };
+  if (!loose(*top)) return top;
+  Expr* parent = top.get();
+  while (loose(*parent->a)) parent = parent->a.get();
+  Expr& left = *parent->a;
+  if (left.kind != ExprKind::kBinary || left.binary_op != BinaryOp::kEq || left.double_equals ||
+      left.parenthesized) {
+    return top;
+  }
+  ExprPtr eq = std::move(parent->a);
+  parent->a = std::move(eq->b);
+  // Ranges of the operators on the path now start at their new left operand.
+  for (Expr* p = top.get(); p != nullptr && p->a; p = loose(*p) ? p->a.get() : nullptr) {
+    p->range.begin = p->a->range.begin;
+    if (p == parent) break;
+  }
+  eq->range.end = top->range.end;
+  eq->depth = top->depth + 1;
+  eq->b = std::move(top);
+  return eq;
+}
+
 NodePtr tell(ParseContext& ctx, ExprPtr e) {
+  e = equation_on_top(std::move(e));
   auto n = std::make_unique<Node>(NodeKind::kTell, e->range);
   n->depth = e->depth;
   check_depth(ctx, n->depth, n->range);

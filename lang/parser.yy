@@ -88,7 +88,8 @@ using namespace hcc::lang::build;
 %left OROR
 %left ANDAND
 %precedence BANG
-%nonassoc EQ EQEQ NE LT LE GT GE
+%nonassoc EQ EQEQ NE
+%nonassoc LT LE GT GE
 %left PLUS MINUS
 %left STAR SLASH
 %precedence UNARY

@@ -1,0 +1,55 @@
+#include "lang/diagnostics.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace hcc::lang {
+namespace {
+
+TEST(Diagnostics, RendersLocationSourceLineAndCaret) {
+  SourceManager sources;
+  int f = sources.add("rover.hcc", "class A {\n  x = foo + 1\n}\n");
+  Diagnostics diags(sources);
+  auto* d = diags.error({f, {2, 7}, {2, 10}}, "unknown name 'foo'");
+  Diagnostics::note(d, {f, {1, 7}, {1, 8}}, "in class 'A'");
+  EXPECT_EQ(diags.render(*d),
+            "rover.hcc:2:7: error: unknown name 'foo'\n"
+            "    x = foo + 1\n"
+            "        ^~~\n"
+            "rover.hcc:1:7: note: in class 'A'\n"
+            "  class A {\n"
+            "        ^\n");
+}
+
+TEST(Diagnostics, TabsKeepTheCaretAligned) {
+  SourceManager sources;
+  int f = sources.add("t.hcc", "\tx = y\n");
+  Diagnostics diags(sources);
+  auto* d = diags.error({f, {1, 6}, {1, 7}}, "m");
+  EXPECT_EQ(diags.render(*d), "t.hcc:1:6: error: m\n  \tx = y\n  \t    ^\n");
+}
+
+TEST(Diagnostics, CapsTheNumberOfErrorsAndSaysSo) {
+  SourceManager sources;
+  int f = sources.add("t.hcc", "x\n");
+  Diagnostics diags(sources, 3);
+  for (int i = 0; i < 5; ++i) diags.error({f, {1, 1}, {1, 2}}, "e");
+  EXPECT_EQ(diags.error_count(), 5);
+  EXPECT_EQ(diags.all().size(), 3u);
+  EXPECT_TRUE(diags.at_limit());
+  std::ostringstream out;
+  diags.print(out);
+  EXPECT_NE(out.str().find("2 more errors not shown (limit 3"), std::string::npos);
+}
+
+TEST(Diagnostics, NonPrintableBytesAreMasked) {
+  SourceManager sources;
+  int f = sources.add("t.hcc", std::string("a\x01" "b\n", 4));
+  Diagnostics diags(sources);
+  auto* d = diags.error({f, {1, 2}, {1, 3}}, "m");
+  EXPECT_EQ(diags.render(*d), "t.hcc:1:2: error: m\n  a?b\n   ^\n");
+}
+
+}  // namespace
+}  // namespace hcc::lang
