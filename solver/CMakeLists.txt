@@ -6,6 +6,10 @@ add_library(hcc_solver STATIC
   derivative.cc
   tape.cc
   structure.cc
+  newton.cc
+  point_solver.cc
+  ida_solver.cc
+  index_check.cc
 )
 target_include_directories(hcc_solver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_solver

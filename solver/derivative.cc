@@ -51,9 +51,9 @@ ExprId Differentiator::rule(ExprId id) {
     case Op::kCallGrad: {
       for (std::int32_t arg : p.call_args(id)) {
         if (d(arg) != zero) {
-          throw std::runtime_error(fmt::format(
-              "not supported yet: second derivative of native function `{}`",
-              p.function(n.aux).name));
+          throw std::runtime_error(
+              fmt::format("not supported yet: second derivative of native function `{}`",
+                          p.function(n.aux).name));
         }
       }
       return zero;
@@ -68,10 +68,14 @@ ExprId Differentiator::rule(ExprId id) {
   if (all_zero) return zero;
 
   switch (n.op) {
-    case Op::kNeg: return p.neg(da());
-    case Op::kAdd: return p.add(da(), db());
-    case Op::kSub: return p.sub(da(), db());
-    case Op::kMul: return p.add(p.mul(da(), b), p.mul(a, db()));
+    case Op::kNeg:
+      return p.neg(da());
+    case Op::kAdd:
+      return p.add(da(), db());
+    case Op::kSub:
+      return p.sub(da(), db());
+    case Op::kMul:
+      return p.add(p.mul(da(), b), p.mul(a, db()));
     case Op::kDiv:
       // (da - (a/b) db) / b: reuses the node a/b itself.
       return p.div(p.sub(da(), p.mul(id, db())), b);
@@ -84,31 +88,47 @@ ExprId Differentiator::rule(ExprId id) {
       ExprId t2 = p.div(p.mul(b, da()), a);
       return p.mul(id, p.add(t1, t2));
     }
-    case Op::kSin: return p.mul(p.unary(Op::kCos, a), da());
-    case Op::kCos: return p.neg(p.mul(p.unary(Op::kSin, a), da()));
-    case Op::kTan: return p.div(da(), p.powi(p.unary(Op::kCos, a), 2));
+    case Op::kSin:
+      return p.mul(p.unary(Op::kCos, a), da());
+    case Op::kCos:
+      return p.neg(p.mul(p.unary(Op::kSin, a), da()));
+    case Op::kTan:
+      return p.div(da(), p.powi(p.unary(Op::kCos, a), 2));
     case Op::kAsin:
       return p.div(da(), p.unary(Op::kSqrt, p.sub(p.one(), p.powi(a, 2))));
     case Op::kAcos:
       return p.neg(p.div(da(), p.unary(Op::kSqrt, p.sub(p.one(), p.powi(a, 2)))));
-    case Op::kAtan: return p.div(da(), p.add(p.one(), p.powi(a, 2)));
+    case Op::kAtan:
+      return p.div(da(), p.add(p.one(), p.powi(a, 2)));
     case Op::kAtan2: {
       // atan2(a, b) = angle of (b, a): (b da - a db) / (a^2 + b^2).
       ExprId num = p.sub(p.mul(b, da()), p.mul(a, db()));
       return p.div(num, p.add(p.powi(a, 2), p.powi(b, 2)));
     }
-    case Op::kExp: return p.mul(id, da());
-    case Op::kLog: return p.div(da(), a);
-    case Op::kLog10: return p.div(da(), p.mul(a, p.constant(std::numbers::ln10)));
-    case Op::kSqrt: return p.div(da(), p.mul(p.constant(2.0), id));
-    case Op::kAbs: return p.mul(p.unary(Op::kSign, a), da());
-    case Op::kSinh: return p.mul(p.unary(Op::kCosh, a), da());
-    case Op::kCosh: return p.mul(p.unary(Op::kSinh, a), da());
-    case Op::kTanh: return p.mul(p.sub(p.one(), p.powi(id, 2)), da());
-    case Op::kHypot: return p.div(p.add(p.mul(a, da()), p.mul(b, db())), id);
-    case Op::kMin: return p.select(p.binary(Op::kLe, a, b), da(), db());
-    case Op::kMax: return p.select(p.binary(Op::kGe, a, b), da(), db());
-    case Op::kSelect: return p.select(ExprId{n.c}, da(), db());
+    case Op::kExp:
+      return p.mul(id, da());
+    case Op::kLog:
+      return p.div(da(), a);
+    case Op::kLog10:
+      return p.div(da(), p.mul(a, p.constant(std::numbers::ln10)));
+    case Op::kSqrt:
+      return p.div(da(), p.mul(p.constant(2.0), id));
+    case Op::kAbs:
+      return p.mul(p.unary(Op::kSign, a), da());
+    case Op::kSinh:
+      return p.mul(p.unary(Op::kCosh, a), da());
+    case Op::kCosh:
+      return p.mul(p.unary(Op::kSinh, a), da());
+    case Op::kTanh:
+      return p.mul(p.sub(p.one(), p.powi(id, 2)), da());
+    case Op::kHypot:
+      return p.div(p.add(p.mul(a, da()), p.mul(b, db())), id);
+    case Op::kMin:
+      return p.select(p.binary(Op::kLe, a, b), da(), db());
+    case Op::kMax:
+      return p.select(p.binary(Op::kGe, a, b), da(), db());
+    case Op::kSelect:
+      return p.select(ExprId{n.c}, da(), db());
     case Op::kFloor:
     case Op::kCeil:
     case Op::kSign:

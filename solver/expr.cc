@@ -15,51 +15,96 @@ namespace hcc::solver {
 
 std::string_view op_name(Op op) {
   switch (op) {
-    case Op::kConst: return "const";
-    case Op::kVar: return "var";
-    case Op::kDer: return "der";
-    case Op::kParam: return "param";
-    case Op::kTime: return "t";
-    case Op::kNeg: return "-";
-    case Op::kSin: return "sin";
-    case Op::kCos: return "cos";
-    case Op::kTan: return "tan";
-    case Op::kAsin: return "asin";
-    case Op::kAcos: return "acos";
-    case Op::kAtan: return "atan";
-    case Op::kExp: return "exp";
-    case Op::kLog: return "log";
-    case Op::kLog10: return "log10";
-    case Op::kSqrt: return "sqrt";
-    case Op::kAbs: return "abs";
-    case Op::kSinh: return "sinh";
-    case Op::kCosh: return "cosh";
-    case Op::kTanh: return "tanh";
-    case Op::kFloor: return "floor";
-    case Op::kCeil: return "ceil";
-    case Op::kSign: return "sign";
-    case Op::kNot: return "!";
-    case Op::kPowInt: return "powi";
-    case Op::kAdd: return "+";
-    case Op::kSub: return "-";
-    case Op::kMul: return "*";
-    case Op::kDiv: return "/";
-    case Op::kPow: return "pow";
-    case Op::kAtan2: return "atan2";
-    case Op::kMin: return "min";
-    case Op::kMax: return "max";
-    case Op::kHypot: return "hypot";
-    case Op::kLt: return "<";
-    case Op::kLe: return "<=";
-    case Op::kGt: return ">";
-    case Op::kGe: return ">=";
-    case Op::kEq: return "==";
-    case Op::kNe: return "!=";
-    case Op::kAnd: return "&&";
-    case Op::kOr: return "||";
-    case Op::kSelect: return "select";
-    case Op::kCall: return "call";
-    case Op::kCallGrad: return "call_grad";
+    case Op::kConst:
+      return "const";
+    case Op::kVar:
+      return "var";
+    case Op::kDer:
+      return "der";
+    case Op::kParam:
+      return "param";
+    case Op::kTime:
+      return "t";
+    case Op::kNeg:
+      return "-";
+    case Op::kSin:
+      return "sin";
+    case Op::kCos:
+      return "cos";
+    case Op::kTan:
+      return "tan";
+    case Op::kAsin:
+      return "asin";
+    case Op::kAcos:
+      return "acos";
+    case Op::kAtan:
+      return "atan";
+    case Op::kExp:
+      return "exp";
+    case Op::kLog:
+      return "log";
+    case Op::kLog10:
+      return "log10";
+    case Op::kSqrt:
+      return "sqrt";
+    case Op::kAbs:
+      return "abs";
+    case Op::kSinh:
+      return "sinh";
+    case Op::kCosh:
+      return "cosh";
+    case Op::kTanh:
+      return "tanh";
+    case Op::kFloor:
+      return "floor";
+    case Op::kCeil:
+      return "ceil";
+    case Op::kSign:
+      return "sign";
+    case Op::kNot:
+      return "!";
+    case Op::kPowInt:
+      return "powi";
+    case Op::kAdd:
+      return "+";
+    case Op::kSub:
+      return "-";
+    case Op::kMul:
+      return "*";
+    case Op::kDiv:
+      return "/";
+    case Op::kPow:
+      return "pow";
+    case Op::kAtan2:
+      return "atan2";
+    case Op::kMin:
+      return "min";
+    case Op::kMax:
+      return "max";
+    case Op::kHypot:
+      return "hypot";
+    case Op::kLt:
+      return "<";
+    case Op::kLe:
+      return "<=";
+    case Op::kGt:
+      return ">";
+    case Op::kGe:
+      return ">=";
+    case Op::kEq:
+      return "==";
+    case Op::kNe:
+      return "!=";
+    case Op::kAnd:
+      return "&&";
+    case Op::kOr:
+      return "||";
+    case Op::kSelect:
+      return "select";
+    case Op::kCall:
+      return "call";
+    case Op::kCallGrad:
+      return "call_grad";
   }
   return "?";
 }
@@ -240,7 +285,8 @@ ExprId ExprPool::fold_binary(Op op, ExprId a, ExprId b) {
       if (a == b) return one_;
       break;
     case Op::kPow:
-      return pow(a, b);
+      // Integer exponents were routed to powi by pow(); nothing else to simplify here.
+      break;
     case Op::kMin:
     case Op::kMax:
       if (a == b) return a;
@@ -297,8 +343,8 @@ const NativeFunction& ExprPool::function(int id) const {
 ExprId ExprPool::intern_call(Op op, int function_id, int k, std::span<const ExprId> args) {
   const NativeFunction& f = function(function_id);
   if (static_cast<int>(args.size()) != f.arity) {
-    throw std::invalid_argument(fmt::format("native `{}` takes {} arguments, got {}", f.name,
-                                            f.arity, args.size()));
+    throw std::invalid_argument(
+        fmt::format("native `{}` takes {} arguments, got {}", f.name, f.arity, args.size()));
   }
   std::vector<std::int32_t> key{static_cast<std::int32_t>(op), function_id, k};
   for (ExprId a : args) {
@@ -330,9 +376,8 @@ ExprId ExprPool::call_gradient(int function_id, int k, std::span<const ExprId> a
     throw std::invalid_argument(fmt::format("native `{}`: no partial {}", f.name, k));
   }
   if (!f.gradient) {
-    throw std::runtime_error(
-        fmt::format("native function `{}` has no gradient, so it cannot be differentiated",
-                    f.name));
+    throw std::runtime_error(fmt::format(
+        "native function `{}` has no gradient, so it cannot be differentiated", f.name));
   }
   return intern_call(Op::kCallGrad, function_id, k, args);
 }
@@ -368,14 +413,30 @@ std::string ExprPool::to_string(ExprId id) const {
     const Node& n = nodes_[static_cast<std::size_t>(i)];
     std::string s;
     switch (n.op) {
-      case Op::kConst: s = fmt::format("{}", n.value); break;
-      case Op::kVar: s = fmt::format("y[{}]", n.aux); break;
-      case Op::kDer: s = fmt::format("y'[{}]", n.aux); break;
-      case Op::kParam: s = fmt::format("p[{}]", n.aux); break;
-      case Op::kTime: s = "t"; break;
-      case Op::kNeg: s = fmt::format("(-{})", of(n.a)); break;
-      case Op::kNot: s = fmt::format("(!{})", of(n.a)); break;
-      case Op::kPowInt: s = fmt::format("({}^{})", of(n.a), n.aux); break;
+      case Op::kConst:
+        s = fmt::format("{}", n.value);
+        break;
+      case Op::kVar:
+        s = fmt::format("y[{}]", n.aux);
+        break;
+      case Op::kDer:
+        s = fmt::format("y'[{}]", n.aux);
+        break;
+      case Op::kParam:
+        s = fmt::format("p[{}]", n.aux);
+        break;
+      case Op::kTime:
+        s = "t";
+        break;
+      case Op::kNeg:
+        s = fmt::format("(-{})", of(n.a));
+        break;
+      case Op::kNot:
+        s = fmt::format("(!{})", of(n.a));
+        break;
+      case Op::kPowInt:
+        s = fmt::format("({}^{})", of(n.a), n.aux);
+        break;
       case Op::kSelect:
         s = fmt::format("select({}, {}, {})", of(n.c), of(n.a), of(n.b));
         break;
@@ -394,8 +455,8 @@ std::string ExprPool::to_string(ExprId id) const {
       default:
         if (is_unary(n.op)) {
           s = fmt::format("{}({})", op_name(n.op), of(n.a));
-        } else if (n.op == Op::kPow || n.op == Op::kAtan2 || n.op == Op::kMin ||
-                   n.op == Op::kMax || n.op == Op::kHypot) {
+        } else if (n.op == Op::kPow || n.op == Op::kAtan2 || n.op == Op::kMin || n.op == Op::kMax ||
+                   n.op == Op::kHypot) {
           s = fmt::format("{}({}, {})", op_name(n.op), of(n.a), of(n.b));
         } else {
           s = fmt::format("({} {} {})", of(n.a), op_name(n.op), of(n.b));
@@ -444,11 +505,20 @@ Incidence incidence(const ExprPool& pool, ExprId root) {
   for (std::int32_t i : topological_order(pool, std::span<const ExprId>(&root, 1))) {
     const Node& n = pool.node(ExprId{i});
     switch (n.op) {
-      case Op::kVar: inc.vars.push_back(n.aux); break;
-      case Op::kDer: inc.ders.push_back(n.aux); break;
-      case Op::kParam: inc.params.push_back(n.aux); break;
-      case Op::kTime: inc.time = true; break;
-      default: break;
+      case Op::kVar:
+        inc.vars.push_back(n.aux);
+        break;
+      case Op::kDer:
+        inc.ders.push_back(n.aux);
+        break;
+      case Op::kParam:
+        inc.params.push_back(n.aux);
+        break;
+      case Op::kTime:
+        inc.time = true;
+        break;
+      default:
+        break;
     }
   }
   std::sort(inc.vars.begin(), inc.vars.end());
@@ -466,13 +536,27 @@ double evaluate(const ExprPool& pool, ExprId root, const EvalPoint& at) {
     const Node& n = pool.node(ExprId{i});
     double r = 0.0;
     switch (n.op) {
-      case Op::kConst: r = n.value; break;
-      case Op::kVar: r = at.y[n.aux]; break;
-      case Op::kDer: r = at.yp[n.aux]; break;
-      case Op::kParam: r = at.params[n.aux]; break;
-      case Op::kTime: r = at.t; break;
-      case Op::kPowInt: r = powi(v(n.a), n.aux); break;
-      case Op::kSelect: r = apply_select(v(n.c), v(n.a), v(n.b)); break;
+      case Op::kConst:
+        r = n.value;
+        break;
+      case Op::kVar:
+        r = at.y[n.aux];
+        break;
+      case Op::kDer:
+        r = at.yp[n.aux];
+        break;
+      case Op::kParam:
+        r = at.params[n.aux];
+        break;
+      case Op::kTime:
+        r = at.t;
+        break;
+      case Op::kPowInt:
+        r = powi(v(n.a), n.aux);
+        break;
+      case Op::kSelect:
+        r = apply_select(v(n.c), v(n.a), v(n.b));
+        break;
       case Op::kCall:
       case Op::kCallGrad: {
         args.clear();

@@ -31,50 +31,88 @@ inline double truth(bool b) { return b ? 1.0 : 0.0; }
 /// Value of a unary op (kNeg ... kNot). kPowInt is handled by `powi`.
 inline double apply_unary(Op op, double x) {
   switch (op) {
-    case Op::kNeg: return -x;
-    case Op::kSin: return std::sin(x);
-    case Op::kCos: return std::cos(x);
-    case Op::kTan: return std::tan(x);
-    case Op::kAsin: return std::asin(x);
-    case Op::kAcos: return std::acos(x);
-    case Op::kAtan: return std::atan(x);
-    case Op::kExp: return std::exp(x);
-    case Op::kLog: return std::log(x);
-    case Op::kLog10: return std::log10(x);
-    case Op::kSqrt: return std::sqrt(x);
-    case Op::kAbs: return std::fabs(x);
-    case Op::kSinh: return std::sinh(x);
-    case Op::kCosh: return std::cosh(x);
-    case Op::kTanh: return std::tanh(x);
-    case Op::kFloor: return std::floor(x);
-    case Op::kCeil: return std::ceil(x);
-    case Op::kSign: return sign_of(x);
-    case Op::kNot: return truth(x == 0.0);
-    default: return std::nan("");
+    case Op::kNeg:
+      return -x;
+    case Op::kSin:
+      return std::sin(x);
+    case Op::kCos:
+      return std::cos(x);
+    case Op::kTan:
+      return std::tan(x);
+    case Op::kAsin:
+      return std::asin(x);
+    case Op::kAcos:
+      return std::acos(x);
+    case Op::kAtan:
+      return std::atan(x);
+    case Op::kExp:
+      return std::exp(x);
+    case Op::kLog:
+      return std::log(x);
+    case Op::kLog10:
+      return std::log10(x);
+    case Op::kSqrt:
+      return std::sqrt(x);
+    case Op::kAbs:
+      return std::fabs(x);
+    case Op::kSinh:
+      return std::sinh(x);
+    case Op::kCosh:
+      return std::cosh(x);
+    case Op::kTanh:
+      return std::tanh(x);
+    case Op::kFloor:
+      return std::floor(x);
+    case Op::kCeil:
+      return std::ceil(x);
+    case Op::kSign:
+      return sign_of(x);
+    case Op::kNot:
+      return truth(x == 0.0);
+    default:
+      return std::nan("");
   }
 }
 
 /// Value of a binary op (kAdd ... kOr).
 inline double apply_binary(Op op, double x, double y) {
   switch (op) {
-    case Op::kAdd: return x + y;
-    case Op::kSub: return x - y;
-    case Op::kMul: return x * y;
-    case Op::kDiv: return x / y;
-    case Op::kPow: return std::pow(x, y);
-    case Op::kAtan2: return std::atan2(x, y);
-    case Op::kMin: return y < x ? y : x;
-    case Op::kMax: return y > x ? y : x;
-    case Op::kHypot: return std::hypot(x, y);
-    case Op::kLt: return truth(x < y);
-    case Op::kLe: return truth(x <= y);
-    case Op::kGt: return truth(x > y);
-    case Op::kGe: return truth(x >= y);
-    case Op::kEq: return truth(x == y);
-    case Op::kNe: return truth(x != y);
-    case Op::kAnd: return truth(x != 0.0 && y != 0.0);
-    case Op::kOr: return truth(x != 0.0 || y != 0.0);
-    default: return std::nan("");
+    case Op::kAdd:
+      return x + y;
+    case Op::kSub:
+      return x - y;
+    case Op::kMul:
+      return x * y;
+    case Op::kDiv:
+      return x / y;
+    case Op::kPow:
+      return std::pow(x, y);
+    case Op::kAtan2:
+      return std::atan2(x, y);
+    case Op::kMin:
+      return y < x ? y : x;
+    case Op::kMax:
+      return y > x ? y : x;
+    case Op::kHypot:
+      return std::hypot(x, y);
+    case Op::kLt:
+      return truth(x < y);
+    case Op::kLe:
+      return truth(x <= y);
+    case Op::kGt:
+      return truth(x > y);
+    case Op::kGe:
+      return truth(x >= y);
+    case Op::kEq:
+      return truth(x == y);
+    case Op::kNe:
+      return truth(x != y);
+    case Op::kAnd:
+      return truth(x != 0.0 && y != 0.0);
+    case Op::kOr:
+      return truth(x != 0.0 || y != 0.0);
+    default:
+      return std::nan("");
   }
 }
 

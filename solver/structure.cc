@@ -4,11 +4,11 @@
 #include <deque>
 #include <utility>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/max_cardinality_matching.hpp>
 #include <boost/graph/strong_components.hpp>
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 
 namespace hcc::solver {
 namespace {
@@ -103,20 +103,12 @@ StructureResult analyze_structure(int num_variables, std::span<const std::vector
   std::vector<bool> under_eq(ne, false), under_var(nv, false);
   alternating_reach(eq_adj, r.equation_of_variable, free_eqs, over_eq, over_var);
   alternating_reach(var_adj, r.variable_of_equation, free_vars, under_var, under_eq);
-  auto ordered = [](const std::vector<int>& first, const std::vector<bool>& mask) {
-    // The unmatched ones first (they are the "extra" equations or unknowns), then the rest.
-    std::vector<int> out = first;
-    for (int i : members(mask)) {
-      if (!std::binary_search(first.begin(), first.end(), i)) out.push_back(i);
-    }
-    return out;
-  };
   if (!free_eqs.empty()) {
-    r.overdetermined_equations = ordered(free_eqs, over_eq);
+    r.overdetermined_equations = members(over_eq);
     r.overdetermined_variables = members(over_var);
   }
   if (!free_vars.empty()) {
-    r.underdetermined_variables = ordered(free_vars, under_var);
+    r.underdetermined_variables = members(under_var);
     r.underdetermined_equations = members(under_eq);
   }
 

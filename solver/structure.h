@@ -34,11 +34,12 @@ struct StructureResult {
   /// Blocks of the well-determined part, in solve order (a block only uses unknowns of
   /// itself and of earlier blocks).
   std::vector<Block> blocks;
-  /// Over-determined part: unmatched equations (first, ascending) and everything reachable
-  /// from them by alternating paths. Empty when none.
+  /// Over-determined part: unmatched equations and everything reachable from them by
+  /// alternating paths, ascending. Empty when none. Which equation of the part is left
+  /// unmatched depends on the matching, so only the part is reported.
   std::vector<int> overdetermined_equations;
   std::vector<int> overdetermined_variables;
-  /// Under-determined part: unmatched unknowns and everything reachable from them.
+  /// Under-determined part: unmatched unknowns and everything reachable from them, ascending.
   std::vector<int> underdetermined_equations;
   std::vector<int> underdetermined_variables;
 
@@ -52,8 +53,7 @@ struct StructureResult {
 
 /// Analyses `incidence[e]` = the unknowns (0 .. num_variables-1) equation e mentions.
 /// Duplicate entries are allowed. Throws std::invalid_argument on an out-of-range unknown.
-StructureResult analyze_structure(int num_variables,
-                                  std::span<const std::vector<int>> incidence);
+StructureResult analyze_structure(int num_variables, std::span<const std::vector<int>> incidence);
 
 /// Thrown by consumers (PointSolver, index checks) that need a well-determined system.
 class StructureError : public std::runtime_error {

@@ -27,10 +27,17 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
     if (n.op == Op::kConst) continue;  // preloaded, no instruction
     Instr in{n.op, dst, -1, -1, -1, n.aux};
     switch (n.op) {
-      case Op::kVar: tape.max_var_ = std::max(tape.max_var_, n.aux); break;
-      case Op::kDer: tape.max_der_ = std::max(tape.max_der_, n.aux); break;
-      case Op::kParam: tape.max_param_ = std::max(tape.max_param_, n.aux); break;
-      case Op::kTime: break;
+      case Op::kVar:
+        tape.max_var_ = std::max(tape.max_var_, n.aux);
+        break;
+      case Op::kDer:
+        tape.max_der_ = std::max(tape.max_der_, n.aux);
+        break;
+      case Op::kParam:
+        tape.max_param_ = std::max(tape.max_param_, n.aux);
+        break;
+      case Op::kTime:
+        break;
       case Op::kCall:
       case Op::kCallGrad: {
         auto [it, fresh] = native.emplace(n.aux, static_cast<std::int32_t>(tape.natives_.size()));
@@ -63,17 +70,39 @@ void Tape::evaluate(const double* y, const double* yp, const double* params, dou
   for (const Instr& in : code_) {
     double& d = r[in.dst];
     switch (in.op) {
-      case Op::kVar: d = y[in.aux]; break;
-      case Op::kDer: d = yp[in.aux]; break;
-      case Op::kParam: d = params[in.aux]; break;
-      case Op::kTime: d = t; break;
-      case Op::kNeg: d = -r[in.a]; break;
-      case Op::kAdd: d = r[in.a] + r[in.b]; break;
-      case Op::kSub: d = r[in.a] - r[in.b]; break;
-      case Op::kMul: d = r[in.a] * r[in.b]; break;
-      case Op::kDiv: d = r[in.a] / r[in.b]; break;
-      case Op::kPowInt: d = powi(r[in.a], in.aux); break;
-      case Op::kSelect: d = apply_select(r[in.c], r[in.a], r[in.b]); break;
+      case Op::kVar:
+        d = y[in.aux];
+        break;
+      case Op::kDer:
+        d = yp[in.aux];
+        break;
+      case Op::kParam:
+        d = params[in.aux];
+        break;
+      case Op::kTime:
+        d = t;
+        break;
+      case Op::kNeg:
+        d = -r[in.a];
+        break;
+      case Op::kAdd:
+        d = r[in.a] + r[in.b];
+        break;
+      case Op::kSub:
+        d = r[in.a] - r[in.b];
+        break;
+      case Op::kMul:
+        d = r[in.a] * r[in.b];
+        break;
+      case Op::kDiv:
+        d = r[in.a] / r[in.b];
+        break;
+      case Op::kPowInt:
+        d = powi(r[in.a], in.aux);
+        break;
+      case Op::kSelect:
+        d = apply_select(r[in.c], r[in.a], r[in.b]);
+        break;
       case Op::kCall:
       case Op::kCallGrad: {
         const std::int32_t* ar = arg_regs_.data() + in.a;

@@ -48,8 +48,8 @@ void check_against_fd(Fixture& f, ExprId e, const std::string& label, int points
       double d = evaluate(f.p, de, EvalPoint{y.data(), yp.data(), params, 0.7});
       double ref = fd(f.p, e, y, yp, params, s);
       ASSERT_NEAR(d, ref, 1e-6 * std::max(1.0, std::fabs(d)))
-          << label << " d/d" << (s.kind == SlotKind::kVar ? "y" : "y'") << s.index
-          << " at y = (" << y[0] << ", " << y[1] << ", " << y[2] << "), y'0 = " << yp[0]
+          << label << " d/d" << (s.kind == SlotKind::kVar ? "y" : "y'") << s.index << " at y = ("
+          << y[0] << ", " << y[1] << ", " << y[2] << "), y'0 = " << yp[0]
           << "\n  derivative: " << f.p.to_string(de);
     }
   }
@@ -68,11 +68,11 @@ TEST(DerivativeTest, ElementaryFunctionsMatchFiniteDifferences) {
       {"y^z", p.pow(f.y, f.z)},
       {"y^k", p.pow(f.y, f.k)},
       {"x^3 + y^-2", p.add(p.powi(f.x, 3), p.powi(f.y, -2))},
-      {"sin cos tan", p.add(u(Op::kSin, p.mul(f.x, f.y)), p.mul(u(Op::kCos, f.z),
-                                                               u(Op::kTan, p.mul(half, f.x))))},
-      {"asin acos atan", p.add(u(Op::kAsin, p.mul(half, u(Op::kSin, f.x))),
-                               p.add(u(Op::kAcos, p.div(f.y, p.constant(2.5))),
-                                     u(Op::kAtan, p.mul(f.x, f.z))))},
+      {"sin cos tan",
+       p.add(u(Op::kSin, p.mul(f.x, f.y)), p.mul(u(Op::kCos, f.z), u(Op::kTan, p.mul(half, f.x))))},
+      {"asin acos atan",
+       p.add(u(Op::kAsin, p.mul(half, u(Op::kSin, f.x))),
+             p.add(u(Op::kAcos, p.div(f.y, p.constant(2.5))), u(Op::kAtan, p.mul(f.x, f.z))))},
       {"atan2", b(Op::kAtan2, f.x, f.y)},
       {"exp log log10", p.add(u(Op::kExp, p.mul(f.x, f.y)),
                               p.mul(u(Op::kLog, f.y), u(Op::kLog10, p.add(f.z, f.y))))},
@@ -81,12 +81,12 @@ TEST(DerivativeTest, ElementaryFunctionsMatchFiniteDifferences) {
       {"hypot", b(Op::kHypot, f.x, p.mul(f.y, f.z))},
       {"abs", p.mul(u(Op::kAbs, f.x), f.y)},
       {"min max", p.add(b(Op::kMin, f.x, f.y), b(Op::kMax, p.mul(f.y, f.z), f.xd))},
-      {"floor ceil sign", p.add(p.mul(u(Op::kFloor, f.x), f.y),
-                                p.mul(u(Op::kCeil, f.z), u(Op::kSign, f.x)))},
+      {"floor ceil sign",
+       p.add(p.mul(u(Op::kFloor, f.x), f.y), p.mul(u(Op::kCeil, f.z), u(Op::kSign, f.x)))},
       {"select", p.select(b(Op::kLt, f.x, f.y), p.mul(f.x, f.z), u(Op::kSin, f.y))},
-      {"logic", p.mul(b(Op::kOr, b(Op::kGe, f.x, f.z), b(Op::kAnd, b(Op::kNe, f.x, f.y),
-                                                               u(Op::kNot, f.xd))),
-                      p.add(f.x, f.y))},
+      {"logic",
+       p.mul(b(Op::kOr, b(Op::kGe, f.x, f.z), b(Op::kAnd, b(Op::kNe, f.x, f.y), u(Op::kNot, f.xd))),
+             p.add(f.x, f.y))},
       {"t and p", p.mul(p.time(), p.mul(f.k, f.x))},
   };
   for (const auto& [label, e] : cases) check_against_fd(f, e, label);
@@ -118,19 +118,32 @@ TEST(DerivativeTest, RandomExpressionsMatchFiniteDifferences) {
   std::function<ExprId(int)> gen = [&](int depth) -> ExprId {
     std::uniform_int_distribution<int> pick(0, depth <= 0 ? 4 : 12);
     switch (pick(rng)) {
-      case 0: return f.x;
-      case 1: return f.y;
-      case 2: return f.z;
-      case 3: return f.xd;
-      case 4: return p.constant(std::uniform_real_distribution<double>(-2, 2)(rng));
-      case 5: return p.add(gen(depth - 1), gen(depth - 1));
-      case 6: return p.sub(gen(depth - 1), gen(depth - 1));
-      case 7: return p.mul(gen(depth - 1), gen(depth - 1));
-      case 8: return p.div(gen(depth - 1), p.add(p.constant(1.5), p.powi(gen(depth - 1), 2)));
-      case 9: return p.unary(Op::kSin, gen(depth - 1));
-      case 10: return p.unary(Op::kExp, p.mul(p.constant(0.3), gen(depth - 1)));
-      case 11: return p.unary(Op::kLog, p.add(p.constant(0.5), p.powi(gen(depth - 1), 2)));
-      default: return p.unary(Op::kSqrt, p.add(p.one(), p.powi(gen(depth - 1), 2)));
+      case 0:
+        return f.x;
+      case 1:
+        return f.y;
+      case 2:
+        return f.z;
+      case 3:
+        return f.xd;
+      case 4:
+        return p.constant(std::uniform_real_distribution<double>(-2, 2)(rng));
+      case 5:
+        return p.add(gen(depth - 1), gen(depth - 1));
+      case 6:
+        return p.sub(gen(depth - 1), gen(depth - 1));
+      case 7:
+        return p.mul(gen(depth - 1), gen(depth - 1));
+      case 8:
+        return p.div(gen(depth - 1), p.add(p.constant(1.5), p.powi(gen(depth - 1), 2)));
+      case 9:
+        return p.unary(Op::kSin, gen(depth - 1));
+      case 10:
+        return p.unary(Op::kExp, p.mul(p.constant(0.3), gen(depth - 1)));
+      case 11:
+        return p.unary(Op::kLog, p.add(p.constant(0.5), p.powi(gen(depth - 1), 2)));
+      default:
+        return p.unary(Op::kSqrt, p.add(p.one(), p.powi(gen(depth - 1), 2)));
     }
   };
   for (int i = 0; i < 40; ++i) check_against_fd(f, gen(4), "random #" + std::to_string(i), 25);

@@ -75,17 +75,17 @@ TEST(ExprPoolTest, EvaluatesEveryOperator) {
 
 TEST(ExprPoolTest, NativeFunctionsAndIncidence) {
   ExprPool p;
-  int h = p.register_function(NativeFunction{
-      "height", 2, [](const double* a) { return a[0] * a[0] + 3.0 * a[1]; },
-      [](const double* a, double* g) {
-        g[0] = 2.0 * a[0];
-        g[1] = 3.0;
-      }});
+  int h = p.register_function(
+      NativeFunction{"height", 2, [](const double* a) { return a[0] * a[0] + 3.0 * a[1]; },
+                     [](const double* a, double* g) {
+                       g[0] = 2.0 * a[0];
+                       g[1] = 3.0;
+                     }});
   EXPECT_EQ(p.find_function("height"), h);
   EXPECT_FALSE(p.find_function("nope").has_value());
-  EXPECT_THROW(p.register_function(NativeFunction{"height", 1, [](const double*) { return 0.0; },
-                                                  nullptr}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      p.register_function(NativeFunction{"height", 1, [](const double*) { return 0.0; }, nullptr}),
+      std::invalid_argument);
   std::vector<ExprId> args{p.var(4), p.der(2)};
   ExprId e = p.add(p.call(h, args), p.param(1));
   EXPECT_EQ(p.call(h, args), p.call(h, args));
@@ -99,7 +99,7 @@ TEST(ExprPoolTest, NativeFunctionsAndIncidence) {
   EXPECT_EQ(inc.ders, (std::vector<int>{2}));
   EXPECT_EQ(inc.params, (std::vector<int>{1}));
   EXPECT_TRUE(inc.time);
-  EXPECT_EQ(p.to_string(e), "(height(y[4], y'[2]) + p[1])");
+  EXPECT_EQ(p.to_string(e), "(p[1] + height(y[4], y'[2]))");  // operands in canonical order
 }
 
 TEST(ExprPoolTest, DeepChainsDoNotRecurse) {

@@ -15,9 +15,9 @@ namespace {
 
 TEST(TapeTest, MatchesDirectEvaluationAndSharesSubexpressions) {
   ExprPool p;
-  int sq = p.register_function(NativeFunction{
-      "sq", 1, [](const double* a) { return a[0] * a[0]; },
-      [](const double* a, double* g) { g[0] = 2.0 * a[0]; }});
+  int sq =
+      p.register_function(NativeFunction{"sq", 1, [](const double* a) { return a[0] * a[0]; },
+                                         [](const double* a, double* g) { g[0] = 2.0 * a[0]; }});
   ExprId x = p.var(0), y = p.var(1), v = p.der(1);
   ExprId shared = p.unary(Op::kSin, p.mul(x, y));
   std::vector<ExprId> outs{
@@ -88,9 +88,9 @@ TEST(JacobianTapeTest, PatternAndValuesMatchSymbolicPartials) {
                  cj * evaluate(p, differentiate(p, row, Slot::der(col)), EvalPoint{y, yp});
     EXPECT_DOUBLE_EQ(values[k], ref) << "entry " << k;
   }
-  EXPECT_DOUBLE_EQ(values[0], 0.04 + cj);             // dF0/dy0 + cj dF0/dy0'
-  EXPECT_DOUBLE_EQ(values[3], -1e4 * 0.1);             // dF0/dy1
-  EXPECT_DOUBLE_EQ(values[4], cj - 2 * 3e7 * 2e-5);    // dF1/dy1 + cj
+  EXPECT_DOUBLE_EQ(values[0], 0.04 + cj);            // dF0/dy0 + cj dF0/dy0'
+  EXPECT_DOUBLE_EQ(values[2], -1e4 * 0.1);           // dF0/dy1
+  EXPECT_DOUBLE_EQ(values[3], cj - 2 * 3e7 * 2e-5);  // dF1/dy1 + cj
 
   // Restricted to unknowns {2, 0} without derivative slots (a point-phase block).
   std::vector<int> block{2, 0};

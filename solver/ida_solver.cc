@@ -1,0 +1,367 @@
+#include "solver/ida_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <utility>
+
+#include <fmt/format.h>
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include "solver/tape.h"
+
+namespace hcc::solver {
+namespace {
+
+// IDAGetReturnFlagName and IDAGetLinReturnFlagName return a malloc'ed string.
+std::string take_name(char* name) {
+  std::string s = name != nullptr ? name : "UNKNOWN";
+  std::free(name);
+  return s;
+}
+
+std::string with_detail(const std::string& detail) {
+  return detail.empty() ? std::string() : ": " + detail;
+}
+
+double* data(N_Vector v) { return N_VGetArrayPointer(v); }
+
+template <typename T>
+T* require(T* p, const char* function, double t) {
+  if (p == nullptr) throw IdaError(function, 0, "NULL (out of memory or bad input)", t);
+  return p;
+}
+
+}  // namespace
+
+IdaError::IdaError(std::string function, int flag, std::string flag_name, double t,
+                   const std::string& detail)
+    : std::runtime_error(fmt::format("{} failed at t = {:.10g} with {}{}", function, t, flag_name,
+                                     with_detail(detail))),
+      function_(std::move(function)),
+      flag_(flag),
+      flag_name_(std::move(flag_name)),
+      t_(t) {}
+
+void check_ida(int flag, const char* function, double t, const std::string& detail) {
+  if (flag < 0) throw IdaError(function, flag, take_name(IDAGetReturnFlagName(flag)), t, detail);
+}
+
+void check_ida_ls(int flag, const char* function, double t, const std::string& detail) {
+  if (flag < 0) {
+    throw IdaError(function, flag, take_name(IDAGetLinReturnFlagName(flag)), t, detail);
+  }
+}
+
+struct IntervalSolver::Impl {
+  std::size_t n = 0;
+  std::vector<bool> differential;
+  IdaOptions options;
+  Tape residual;
+  Tape roots;
+  std::size_t num_roots = 0;
+  JacobianTape jacobian;
+  bool sparse = false;
+  std::vector<double> params;
+  std::vector<double> jac_values;
+
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector yy = nullptr;
+  N_Vector yp = nullptr;
+  N_Vector work = nullptr;
+  SUNMatrix matrix = nullptr;
+  SUNLinearSolver linsol = nullptr;
+  double t = 0.0;
+  bool stop_time_set = false;
+  std::exception_ptr pending;  // exception thrown inside a callback
+  std::string last_message;    // from IDA's error handler
+
+  ~Impl() {
+    if (mem != nullptr) IDAFree(&mem);
+    if (linsol != nullptr) SUNLinSolFree(linsol);
+    if (matrix != nullptr) SUNMatDestroy(matrix);
+    if (work != nullptr) N_VDestroy(work);
+    if (yp != nullptr) N_VDestroy(yp);
+    if (yy != nullptr) N_VDestroy(yy);
+    if (ctx != nullptr) SUNContext_Free(&ctx);
+  }
+
+  // A SUNDIALS failure, or an exception from one of our callbacks that caused it.
+  void check(int flag, const char* function) {
+    if (pending) {
+      std::exception_ptr e = std::exchange(pending, nullptr);
+      std::rethrow_exception(e);
+    }
+    check_ida(flag, function, t, std::exchange(last_message, {}));
+  }
+
+  void setup(double t0);
+
+  static int residual_fn(double tt, N_Vector y, N_Vector ypv, N_Vector rr, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      double* r = data(rr);
+      self->residual.evaluate(data(y), data(ypv), self->params.data(), tt, r);
+      for (std::size_t i = 0; i < self->n; ++i) {
+        if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
+      }
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int root_fn(double tt, N_Vector y, N_Vector ypv, double* gout, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      self->roots.evaluate(data(y), data(ypv), self->params.data(), tt, gout);
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int jacobian_fn(double tt, double cj, N_Vector y, N_Vector ypv, N_Vector /*rr*/,
+                         SUNMatrix jac, void* user, N_Vector, N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      std::vector<double>& v = self->jac_values;
+      self->jacobian.evaluate(data(y), data(ypv), self->params.data(), tt, cj, v.data());
+      auto rows = self->jacobian.entry_rows();
+      if (self->sparse) {
+        sunindextype* colptr = SUNSparseMatrix_IndexPointers(jac);
+        sunindextype* rowval = SUNSparseMatrix_IndexValues(jac);
+        double* values = SUNSparseMatrix_Data(jac);
+        auto starts = self->jacobian.column_starts();
+        for (std::size_t j = 0; j < starts.size(); ++j) colptr[j] = starts[j];
+        for (std::size_t k = 0; k < v.size(); ++k) {
+          rowval[k] = rows[k];
+          values[k] = v[k];
+        }
+      } else {
+        SUNMatZero(jac);
+        double* values = SUNDenseMatrix_Data(jac);  // column-major, leading dimension n
+        auto cols = self->jacobian.entry_cols();
+        for (std::size_t k = 0; k < v.size(); ++k) {
+          values[static_cast<std::size_t>(cols[k]) * self->n + static_cast<std::size_t>(rows[k])] =
+              v[k];
+        }
+      }
+      return 0;
+    } catch (...) {
+      self->pending = std::current_exception();
+      return -1;
+    }
+  }
+
+  static void error_handler(int /*code*/, const char* module, const char* function, char* msg,
+                            void* user) {
+    auto* self = static_cast<Impl*>(user);
+    self->last_message = fmt::format("[{} {}] {}", module, function, msg);
+  }
+};
+
+IntervalSolver::IntervalSolver(ExprPool& pool, const DaeSystem& system, const IdaOptions& options,
+                               std::size_t num_params)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.n = system.residuals.size();
+  m.options = options;
+  if (m.n == 0) throw std::runtime_error("not supported yet: a DAE with no unknowns");
+  if (options.atol.size() != 1 && options.atol.size() != m.n) {
+    throw std::invalid_argument(fmt::format("IdaOptions: {} absolute tolerances for {} unknowns",
+                                            options.atol.size(), m.n));
+  }
+  m.differential = system.differential;
+  if (m.differential.empty()) {
+    m.differential.assign(m.n, false);
+    for (ExprId r : system.residuals) {
+      for (int d : incidence(pool, r).ders) {
+        if (static_cast<std::size_t>(d) < m.n) m.differential[static_cast<std::size_t>(d)] = true;
+      }
+    }
+  }
+  if (m.differential.size() != m.n) {
+    throw std::invalid_argument("DaeSystem: differential flags do not match the unknowns");
+  }
+  m.residual = Tape::compile(pool, system.residuals);
+  if (m.residual.max_var_slot() >= static_cast<int>(m.n) ||
+      m.residual.max_der_slot() >= static_cast<int>(m.n)) {
+    throw std::invalid_argument("DaeSystem: a residual reads a slot beyond its unknowns");
+  }
+  m.roots = Tape::compile(pool, system.roots);
+  m.num_roots = system.roots.size();
+  if (m.roots.max_var_slot() >= static_cast<int>(m.n) ||
+      m.roots.max_der_slot() >= static_cast<int>(m.n)) {
+    throw std::invalid_argument("DaeSystem: a root function reads a slot beyond the unknowns");
+  }
+  int max_param = std::max(m.residual.max_param_slot(), m.roots.max_param_slot());
+  std::vector<int> unknowns(m.n);
+  for (std::size_t i = 0; i < m.n; ++i) unknowns[i] = static_cast<int>(i);
+  m.jacobian = JacobianTape::compile(pool, system.residuals, unknowns, /*with_derivatives=*/true);
+  max_param = std::max(max_param, static_cast<int>(num_params) - 1);
+  m.params.assign(static_cast<std::size_t>(max_param + 1), 0.0);
+  m.jac_values.assign(m.jacobian.nnz(), 0.0);
+  m.sparse = options.linear_solver == LinearSolverKind::kSparse ||
+             (options.linear_solver == LinearSolverKind::kAuto && m.n >= options.sparse_threshold);
+
+  check_ida(SUNContext_Create(nullptr, &m.ctx), "SUNContext_Create", 0.0);
+  const auto len = static_cast<sunindextype>(m.n);
+  m.yy = require(N_VNew_Serial(len, m.ctx), "N_VNew_Serial", 0.0);
+  m.yp = require(N_VNew_Serial(len, m.ctx), "N_VNew_Serial", 0.0);
+  m.work = require(N_VNew_Serial(len, m.ctx), "N_VNew_Serial", 0.0);
+  N_VConst(0.0, m.yy);
+  N_VConst(0.0, m.yp);
+  if (m.sparse) {
+    auto nnz = static_cast<sunindextype>(std::max<std::size_t>(m.jacobian.nnz(), 1));
+    m.matrix = require(SUNSparseMatrix(len, len, nnz, CSC_MAT, m.ctx), "SUNSparseMatrix", 0.0);
+    m.linsol = require(SUNLinSol_KLU(m.yy, m.matrix, m.ctx), "SUNLinSol_KLU", 0.0);
+  } else {
+    m.matrix = require(SUNDenseMatrix(len, len, m.ctx), "SUNDenseMatrix", 0.0);
+    m.linsol = require(SUNLinSol_Dense(m.yy, m.matrix, m.ctx), "SUNLinSol_Dense", 0.0);
+  }
+}
+
+IntervalSolver::~IntervalSolver() = default;
+
+void IntervalSolver::Impl::setup(double t0) {
+  mem = require(IDACreate(ctx), "IDACreate", t0);
+  check(IDASetErrHandlerFn(mem, &Impl::error_handler, this), "IDASetErrHandlerFn");
+  check(IDAInit(mem, &Impl::residual_fn, t0, yy, yp), "IDAInit");
+  check(IDASetUserData(mem, this), "IDASetUserData");
+  if (options.atol.size() == 1) {
+    check(IDASStolerances(mem, options.rtol, options.atol[0]), "IDASStolerances");
+  } else {
+    std::copy(options.atol.begin(), options.atol.end(), data(work));
+    check(IDASVtolerances(mem, options.rtol, work), "IDASVtolerances");
+  }
+  check_ida_ls(IDASetLinearSolver(mem, linsol, matrix), "IDASetLinearSolver", t0);
+  check_ida_ls(IDASetJacFn(mem, &Impl::jacobian_fn), "IDASetJacFn", t0);
+  check(IDASetMaxNumSteps(mem, options.max_steps), "IDASetMaxNumSteps");
+  if (options.max_step > 0.0) check(IDASetMaxStep(mem, options.max_step), "IDASetMaxStep");
+  if (options.initial_step > 0.0)
+    check(IDASetInitStep(mem, options.initial_step), "IDASetInitStep");
+  double* id = data(work);
+  for (std::size_t i = 0; i < n; ++i) id[i] = differential[i] ? 1.0 : 0.0;
+  check(IDASetId(mem, work), "IDASetId");
+  if (options.suppress_algebraic) check(IDASetSuppressAlg(mem, SUNTRUE), "IDASetSuppressAlg");
+  if (num_roots > 0) {
+    check(IDARootInit(mem, static_cast<int>(num_roots), &Impl::root_fn), "IDARootInit");
+    // A guard that is exactly zero at the start of an interval is normal after an event.
+    check(IDASetNoInactiveRootWarn(mem), "IDASetNoInactiveRootWarn");
+  }
+}
+
+std::size_t IntervalSolver::size() const { return impl_->n; }
+bool IntervalSolver::is_sparse() const { return impl_->sparse; }
+std::size_t IntervalSolver::jacobian_nnz() const { return impl_->jacobian.nnz(); }
+const std::vector<bool>& IntervalSolver::differential() const { return impl_->differential; }
+
+void IntervalSolver::set_params(std::span<const double> params) {
+  if (params.size() < impl_->params.size()) {
+    throw std::invalid_argument(fmt::format("IntervalSolver: {} parameters given, {} read",
+                                            params.size(), impl_->params.size()));
+  }
+  impl_->params.assign(params.begin(), params.end());
+}
+
+void IntervalSolver::init(double t0, std::span<const double> y0, std::span<const double> yp0) {
+  Impl& m = *impl_;
+  if (y0.size() != m.n || yp0.size() != m.n) {
+    throw std::invalid_argument(
+        fmt::format("IntervalSolver::init: {} unknowns, got {} values and {} derivatives", m.n,
+                    y0.size(), yp0.size()));
+  }
+  std::copy(y0.begin(), y0.end(), data(m.yy));
+  std::copy(yp0.begin(), yp0.end(), data(m.yp));
+  m.t = t0;
+  if (m.mem == nullptr) {
+    m.setup(t0);
+  } else {
+    m.check(IDAReInit(m.mem, t0, m.yy, m.yp), "IDAReInit");
+  }
+  // IDAReInit keeps a stop time set before (SUNDIALS 6.4 has no IDAClearStopTime); one far
+  // beyond any horizon disables it. Integration is forward in time.
+  if (m.stop_time_set) {
+    m.check(IDASetStopTime(m.mem, t0 + 1e300), "IDASetStopTime");
+    m.stop_time_set = false;
+  }
+}
+
+void IntervalSolver::calc_ic(double tout1, CalcIcMode mode) {
+  Impl& m = *impl_;
+  if (m.mem == nullptr) throw std::logic_error("IntervalSolver::calc_ic before init");
+  int icopt = mode == CalcIcMode::kStates ? IDA_Y_INIT : IDA_YA_YDP_INIT;
+  m.check(IDACalcIC(m.mem, icopt, tout1), "IDACalcIC");
+  m.check(IDAGetConsistentIC(m.mem, m.yy, m.yp), "IDAGetConsistentIC");
+}
+
+void IntervalSolver::set_stop_time(double tstop) {
+  Impl& m = *impl_;
+  if (m.mem == nullptr) throw std::logic_error("IntervalSolver::set_stop_time before init");
+  m.check(IDASetStopTime(m.mem, tstop), "IDASetStopTime");
+  m.stop_time_set = true;
+}
+
+StepResult IntervalSolver::advance(double tout) {
+  Impl& m = *impl_;
+  if (m.mem == nullptr) throw std::logic_error("IntervalSolver::advance before init");
+  double tret = m.t;
+  int flag = IDASolve(m.mem, tout, &tret, m.yy, m.yp, IDA_NORMAL);
+  if (flag < 0) {
+    // Report the time IDA had reached, not the one it was asked for.
+    double tcur = m.t;
+    if (IDAGetCurrentTime(m.mem, &tcur) == IDA_SUCCESS) m.t = tcur;
+  } else {
+    m.t = tret;
+  }
+  m.check(flag, "IDASolve");
+  StepResult r;
+  r.t = tret;
+  if (flag == IDA_ROOT_RETURN) {
+    r.outcome = StepOutcome::kRoot;
+    r.roots.assign(m.num_roots, 0);
+    m.check(IDAGetRootInfo(m.mem, r.roots.data()), "IDAGetRootInfo");
+  } else if (flag == IDA_TSTOP_RETURN) {
+    r.outcome = StepOutcome::kStopTime;
+  }
+  return r;
+}
+
+void IntervalSolver::dense_output(double t, int k, std::span<double> out) const {
+  Impl& m = *impl_;
+  if (m.mem == nullptr) throw std::logic_error("IntervalSolver::dense_output before init");
+  if (out.size() != m.n) throw std::invalid_argument("dense_output: wrong output size");
+  m.check(IDAGetDky(m.mem, t, k, m.work), "IDAGetDky");
+  std::copy(data(m.work), data(m.work) + m.n, out.begin());
+}
+
+double IntervalSolver::t() const { return impl_->t; }
+std::span<const double> IntervalSolver::y() const { return {data(impl_->yy), impl_->n}; }
+std::span<const double> IntervalSolver::yp() const { return {data(impl_->yp), impl_->n}; }
+
+IdaStats IntervalSolver::stats() const {
+  Impl& m = *impl_;
+  IdaStats s;
+  if (m.mem == nullptr) return s;
+  m.check(IDAGetNumSteps(m.mem, &s.steps), "IDAGetNumSteps");
+  m.check(IDAGetNumResEvals(m.mem, &s.residual_evals), "IDAGetNumResEvals");
+  check_ida_ls(IDAGetNumJacEvals(m.mem, &s.jacobian_evals), "IDAGetNumJacEvals", m.t);
+  m.check(IDAGetNumErrTestFails(m.mem, &s.error_test_failures), "IDAGetNumErrTestFails");
+  m.check(IDAGetNumNonlinSolvConvFails(m.mem, &s.nonlinear_conv_failures),
+          "IDAGetNumNonlinSolvConvFails");
+  if (m.num_roots > 0) m.check(IDAGetNumGEvals(m.mem, &s.root_evals), "IDAGetNumGEvals");
+  return s;
+}
+
+}  // namespace hcc::solver

@@ -1,0 +1,154 @@
+// The interval phase: F(t, y, y', p) = 0 integrated by SUNDIALS IDA.
+//
+// Design: the system arrives as expressions and is compiled once into a residual tape, a
+// root-function tape and a Jacobian tape giving dF/dy + cj dF/dy' exactly, in CSC order.
+// That one pattern serves both linear solvers: below `sparse_threshold` unknowns the entries
+// are scattered into a dense SUNDIALS matrix (dense LU wins for small systems), above it they
+// are copied straight into a KLU CSC matrix. SUNDIALS stays out of this header (pimpl), so
+// callers do not inherit its C headers. Every SUNDIALS call is checked and a failure becomes
+// an `IdaError` naming the function, the flag and the time, plus the last message IDA's
+// error handler produced (the handler replaces IDA's printing to stderr). Exceptions thrown
+// by callbacks (a native function, say) are caught at the C boundary, IDA is told to stop,
+// and the exception is rethrown from the call that started it. A non-finite residual is
+// reported to IDA as recoverable, so it retries with a smaller step.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "solver/expr.h"
+
+namespace hcc::solver {
+
+/// A failed SUNDIALS call.
+class IdaError : public std::runtime_error {
+ public:
+  /// `flag_name` is SUNDIALS' name of `flag` (e.g. "IDA_CONV_FAIL"); `detail` IDA's message.
+  IdaError(std::string function, int flag, std::string flag_name, double t,
+           const std::string& detail = "");
+  const std::string& function() const { return function_; }
+  int flag() const { return flag_; }
+  const std::string& flag_name() const { return flag_name_; }
+  double time() const { return t_; }
+
+ private:
+  std::string function_;
+  int flag_;
+  std::string flag_name_;
+  double t_;
+};
+
+/// Throws `IdaError` when `flag` < 0 (an IDA function's return value); names the flag with
+/// IDAGetReturnFlagName.
+void check_ida(int flag, const char* function, double t, const std::string& detail = "");
+/// The same for the IDALS linear-solver interface (IDAGetLinReturnFlagName).
+void check_ida_ls(int flag, const char* function, double t, const std::string& detail = "");
+
+enum class LinearSolverKind { kAuto, kDense, kSparse };
+
+/// Options of `IntervalSolver`.
+struct IdaOptions {
+  double rtol = 1e-6;
+  /// One absolute tolerance for every unknown, or one per unknown.
+  std::vector<double> atol{1e-8};
+  LinearSolverKind linear_solver = LinearSolverKind::kAuto;
+  /// With kAuto, sparse KLU from this many unknowns on.
+  std::size_t sparse_threshold = 64;
+  long max_steps = 100000;    ///< per `advance` call
+  double max_step = 0.0;      ///< 0: no limit
+  double initial_step = 0.0;  ///< 0: IDA's estimate
+  /// Leave algebraic unknowns out of the local error test (needs `differential`).
+  bool suppress_algebraic = false;
+};
+
+/// The DAE of one mode. Unknown i is `Var(i)` / `Der(i)` in the residuals.
+struct DaeSystem {
+  std::vector<ExprId> residuals;  ///< F_i = 0, one per unknown
+  std::vector<ExprId> roots;      ///< guard functions g_k; IDA stops where one changes sign
+  /// Which unknowns are differential (appear as y'). Empty: inferred from the residuals.
+  std::vector<bool> differential;
+};
+
+/// How `advance` ended.
+enum class StepOutcome { kReachedTout, kRoot, kStopTime };
+
+struct StepResult {
+  StepOutcome outcome = StepOutcome::kReachedTout;
+  double t = 0.0;
+  /// For kRoot: per root function, +1 / -1 when it crossed zero increasing / decreasing, else 0.
+  std::vector<int> roots;
+};
+
+/// Counters from IDA since the last `init`.
+struct IdaStats {
+  long steps = 0;
+  long residual_evals = 0;
+  long jacobian_evals = 0;
+  long error_test_failures = 0;
+  long nonlinear_conv_failures = 0;
+  long root_evals = 0;
+};
+
+/// Which initial values `calc_ic` may change.
+enum class CalcIcMode {
+  kAlgebraicAndDerivatives,  ///< given differential y, compute algebraic y and all y'
+  kStates,                   ///< given y', compute all y
+};
+
+/// Integrates one `DaeSystem` over intervals, with root finding and stop times.
+class IntervalSolver {
+ public:
+  /// Compiles the system (residual, Jacobian and root tapes) and chooses the linear solver.
+  /// `num_params` is the size of the parameter vector the expressions read.
+  IntervalSolver(ExprPool& pool, const DaeSystem& system, const IdaOptions& options,
+                 std::size_t num_params = 0);
+  ~IntervalSolver();
+  IntervalSolver(const IntervalSolver&) = delete;
+  IntervalSolver& operator=(const IntervalSolver&) = delete;
+
+  std::size_t size() const;
+  bool is_sparse() const;
+  std::size_t jacobian_nnz() const;
+  /// The differential flags in use (given or inferred).
+  const std::vector<bool>& differential() const;
+
+  /// Parameter values read by the expressions (copied; takes effect at the next evaluation).
+  void set_params(std::span<const double> params);
+
+  /// Starts (or restarts, after a discrete change) integration at t0 from (y0, yp0).
+  /// The first call creates IDA's memory (IDAInit); later ones use IDAReInit. Clears any
+  /// stop time.
+  void init(double t0, std::span<const double> y0, std::span<const double> yp0);
+  /// Same as `init`; the name reads better after a point phase.
+  void reinit(double t0, std::span<const double> y0, std::span<const double> yp0) {
+    init(t0, y0, yp0);
+  }
+  /// Makes the current (y, y') consistent (IDACalcIC) using `tout1` as the direction and
+  /// scale of the first step; the corrected values are then `y()` and `yp()`.
+  void calc_ic(double tout1, CalcIcMode mode = CalcIcMode::kAlgebraicAndDerivatives);
+
+  /// A known event time: `advance` will not step past it (IDASetStopTime).
+  void set_stop_time(double tstop);
+
+  /// Integrates towards `tout` and returns at `tout` (interpolated, IDA_NORMAL), at a root, or
+  /// at the stop time, whichever comes first. Afterwards `t()`, `y()`, `yp()` are there.
+  StepResult advance(double tout);
+
+  /// The k-th derivative of the interpolating polynomial at `t`, which must lie in the last
+  /// step taken (IDAGetDky). k = 0 is the solution.
+  void dense_output(double t, int k, std::span<double> out) const;
+
+  double t() const;
+  std::span<const double> y() const;
+  std::span<const double> yp() const;
+  IdaStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hcc::solver
