@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -31,8 +32,12 @@ int main(int argc, char** argv) {
     std::cerr << "usage: conformance_runner HCC CASE.hcc\n";
     return 2;
   }
-  std::string hcc = argv[1];
-  std::string file = argv[2];
+  // Run from the case's folder with its bare name, as a user would, so diagnostics and
+  // import chains print short relative paths.
+  std::string hcc = std::filesystem::absolute(argv[1]).string();
+  std::filesystem::path case_path = std::filesystem::absolute(argv[2]);
+  std::filesystem::current_path(case_path.parent_path());
+  std::string file = case_path.filename().string();
   auto want = hcc::conformance::parse_expectations(slurp(file));
 
   char out_path[] = "/tmp/hcc-conf-out-XXXXXX";

@@ -93,8 +93,8 @@ std::vector<std::string> compare(const Expectations& want, const std::string& ca
       break;
     }
     if (!found) {
-      problems.push_back(fmt::format("missing {} at {}:{}: \"{}\"", d.severity, file, d.line,
-                                     d.text));
+      problems.push_back(
+          fmt::format("missing {} at {}:{}: \"{}\"", d.severity, file, d.line, d.text));
     }
   }
   for (size_t i = 0; i < reported.size(); ++i) {

@@ -19,7 +19,7 @@ struct ExpectedDiagnostic {
   std::string severity;  // "error" or "warning"
   std::string file;      // base name; empty means the case file itself
   int line = 0;
-  std::string text;      // a substring of the message (may be empty)
+  std::string text;  // a substring of the message (may be empty)
 };
 
 struct Expectations {
