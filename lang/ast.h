@@ -37,9 +37,19 @@ enum class ExprKind {
 
 enum class UnaryOp { kNeg, kPlus, kNot };
 enum class BinaryOp {
-  kAdd, kSub, kMul, kDiv, kPow,
-  kEq, kNe, kLt, kLe, kGt, kGe,  // kEq is both the equation `=` and the test `==`
-  kAnd, kOr,
+  kAdd,
+  kSub,
+  kMul,
+  kDiv,
+  kPow,
+  kEq,
+  kNe,
+  kLt,
+  kLe,
+  kGt,
+  kGe,  // kEq is both the equation `=` and the test `==`
+  kAnd,
+  kOr,
 };
 
 const char* to_string(UnaryOp op);
@@ -58,7 +68,7 @@ struct Argument {
 struct Expr {
   ExprKind kind;
   SourceRange range;
-  int depth = 1;  // height of the subtree; the parser caps it
+  int depth = 1;               // height of the subtree; the parser caps it
   bool parenthesized = false;  // written inside ( ): `f((x = 1))` is not a named argument
 
   // kNumber
@@ -134,8 +144,8 @@ struct Param {
 struct Declarator {
   std::string name;
   SourceRange range;
-  ExprPtr array_size;  // `x[N]`; null for a scalar
-  ExprPtr init;        // `x = 0`: the initial value at creation; may be null
+  ExprPtr array_size;          // `x[N]`; null for a scalar
+  ExprPtr init;                // `x = 0`: the initial value at creation; may be null
   std::vector<Argument> args;  // object fields: `Wheel FL(radius = 0.2)`
 };
 

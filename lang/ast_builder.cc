@@ -26,6 +26,8 @@ ExprPtr make(ExprKind k, SourceRange r) { return std::make_unique<Expr>(k, r); }
 
 }  // namespace
 
+ExprPtr equation_on_top(ExprPtr top);
+
 SourceRange span(const SourceRange& a, const SourceRange& b) { return {a.file, a.begin, b.end}; }
 
 NodePtr import_decl(SourceRange r, std::string path, SourceRange path_range) {
@@ -124,6 +126,7 @@ Declarator object_declarator(SourceRange r, std::string name, ExprPtr dims,
 }
 
 Argument argument(ExprPtr e) {
+  e = equation_on_top(std::move(e));  // `on = x > 0 && x < 1` names `on`
   Argument a;
   if (e->kind == ExprKind::kBinary && e->binary_op == BinaryOp::kEq && !e->double_equals &&
       !e->parenthesized && e->a->kind == ExprKind::kName && !e->a->parenthesized) {
@@ -342,20 +345,52 @@ std::string token_display(const std::string& n) {
 }
 
 std::string syntax_message(const ParseContext& ctx, const std::string& got, bool at_end,
-                           const std::vector<std::string>& expected, bool more) {
+                           const std::vector<std::string>& expected_all) {
+  auto has = [](const std::vector<std::string>& v, const std::string& t) {
+    return std::find(v.begin(), v.end(), t) != v.end();
+  };
+  static const std::vector<std::string> kOperators = {
+      "'+'",  "'-'", "'*'",  "'/'",  "'^'",  "'='", "'=='", "'!='", "'<'", "'<='",
+      "'>'", "'>='", "'&&'", "'||'", "'?'", "'\''", "'.'",  "'['",  "'('"};
+  static const std::vector<std::string> kExprStarts = {
+      "identifier", "number", "string literal", "'true'", "'false'",
+      "'('",        "'-'",    "'+'",            "'!'",    "'sum'"};
+  static const std::vector<std::string> kAgentStarts = {
+      "'{'", "'if'", "'unless'", "'always'", "'hence'", "'when'",
+      "'every'", "'do'", "'wait'", "'new'", "'forall'"};
+  std::vector<std::string> expected = expected_all;
+  auto remove_all = [&](const std::vector<std::string>& drop) {
+    std::erase_if(expected, [&](const std::string& t) { return has(drop, t); });
+  };
+  // Operators that could continue an expression are noise in "expected ..." lists.
+  if (has(expected, "'+'")) remove_all(kOperators);
+  std::string summary;
+  if (has(expected, "identifier") && has(expected, "number")) {
+    bool agent = has(expected, "'always'");
+    remove_all(kExprStarts);
+    if (agent) remove_all(kAgentStarts);
+    summary = agent ? "an agent" : "an expression";
+    expected.insert(expected.begin(), summary);
+  }
+  // A declaration after `agent,`: the list of agents must end with `;` first.
+  static const std::vector<std::string> kDeclKeywords = {"'method'", "'var'",      "'discrete'",
+                                                         "'class'",  "'function'", "'import'"};
+  if (summary == "an agent" && has(kDeclKeywords, got)) {
+    return fmt::format(
+        "unexpected {}: a declaration cannot follow ','; end the agents with ';' before it", got);
+  }
   // Lua-style hint: when the innermost open bracket's closer is acceptable here, say so.
   if (!ctx.open_brackets.empty()) {
     const auto& open = ctx.open_brackets.back();
     char close = open.bracket == '(' ? ')' : open.bracket == '[' ? ']' : '}';
     std::string want = fmt::format("'{}'", close);
-    if (std::find(expected.begin(), expected.end(), want) != expected.end() &&
-        (at_end || expected.size() <= 3)) {
+    if (has(expected, want) && (at_end || expected.size() <= 3)) {
       return fmt::format("{} expected (to close '{}' at line {}), found {}", want, open.bracket,
                          open.range.begin.line, got);
     }
   }
   std::string msg = fmt::format("unexpected {}", got);
-  if (!expected.empty() && !more) {
+  if (!expected.empty() && expected.size() <= 6) {
     msg += "; expected ";
     for (size_t i = 0; i < expected.size(); ++i) {
       if (i > 0) msg += (i + 1 == expected.size()) ? " or " : ", ";

@@ -60,6 +60,6 @@ ExprPtr sum(ParseContext& ctx, SourceRange r, std::string index, SourceRange ind
 std::string token_display(const std::string& bison_name);
 /// The text of a syntax error, with a hint about the innermost unclosed bracket.
 std::string syntax_message(const ParseContext& ctx, const std::string& got, bool at_end,
-                           const std::vector<std::string>& expected, bool more);
+                           const std::vector<std::string>& expected);
 
 }  // namespace hcc::lang::build

@@ -6,16 +6,24 @@ namespace hcc::lang {
 
 namespace {
 
-std::string loc(const SourceRange& r) { return fmt::format("@{}:{}", r.begin.line, r.begin.column); }
+std::string loc(const SourceRange& r) {
+  return fmt::format("@{}:{}", r.begin.line, r.begin.column);
+}
 
 std::string type_text(const TypeName& t) {
   switch (t.base) {
-    case BaseType::kReal: return "real";
-    case BaseType::kInt: return "int";
-    case BaseType::kBool: return "bool";
-    case BaseType::kString: return "string";
-    case BaseType::kClass: return t.class_name;
-    case BaseType::kInferred: return "";
+    case BaseType::kReal:
+      return "real";
+    case BaseType::kInt:
+      return "int";
+    case BaseType::kBool:
+      return "bool";
+    case BaseType::kString:
+      return "string";
+    case BaseType::kClass:
+      return t.class_name;
+    case BaseType::kInferred:
+      return "";
   }
   return "";
 }
@@ -23,13 +31,19 @@ std::string type_text(const TypeName& t) {
 // Expressions print inline, fully parenthesised, so precedence is visible.
 std::string expr_text(const Expr& e) {
   switch (e.kind) {
-    case ExprKind::kNumber: return e.is_integer ? fmt::format("{}", static_cast<long long>(e.number))
-                                                : fmt::format("{}", e.number);
-    case ExprKind::kBool: return e.boolean ? "true" : "false";
-    case ExprKind::kString: return fmt::format("\"{}\"", e.text);
-    case ExprKind::kName: return e.text;
-    case ExprKind::kMember: return expr_text(*e.a) + "." + e.text;
-    case ExprKind::kIndex: return expr_text(*e.a) + "[" + expr_text(*e.b) + "]";
+    case ExprKind::kNumber:
+      return e.is_integer ? fmt::format("{}", static_cast<long long>(e.number))
+                          : fmt::format("{}", e.number);
+    case ExprKind::kBool:
+      return e.boolean ? "true" : "false";
+    case ExprKind::kString:
+      return fmt::format("\"{}\"", e.text);
+    case ExprKind::kName:
+      return e.text;
+    case ExprKind::kMember:
+      return expr_text(*e.a) + "." + e.text;
+    case ExprKind::kIndex:
+      return expr_text(*e.a) + "[" + expr_text(*e.b) + "]";
     case ExprKind::kCall: {
       std::string s = expr_text(*e.a) + "(";
       for (size_t i = 0; i < e.args.size(); ++i) {
@@ -39,8 +53,10 @@ std::string expr_text(const Expr& e) {
       }
       return s + ")";
     }
-    case ExprKind::kDerivative: return expr_text(*e.a) + std::string(static_cast<size_t>(e.derivative_order), '\'');
-    case ExprKind::kUnary: return fmt::format("({}{})", to_string(e.unary_op), expr_text(*e.a));
+    case ExprKind::kDerivative:
+      return expr_text(*e.a) + std::string(static_cast<size_t>(e.derivative_order), '\'');
+    case ExprKind::kUnary:
+      return fmt::format("({}{})", to_string(e.unary_op), expr_text(*e.a));
     case ExprKind::kBinary:
       return fmt::format("({} {} {})", expr_text(*e.a),
                          e.double_equals ? "==" : to_string(e.binary_op), expr_text(*e.b));
@@ -93,12 +109,14 @@ void node(std::string& out, const Node& n, int indent) {
     if (c) node(out, *c, indent + 1);
   };
   switch (n.kind) {
-    case NodeKind::kImport: line(fmt::format("import \"{}\"", n.name)); break;
+    case NodeKind::kImport:
+      line(fmt::format("import \"{}\"", n.name));
+      break;
     case NodeKind::kClass:
       line(fmt::format("class {}({}){}", n.name, params_text(n.params),
-                       n.base_name.empty() ? ""
-                                           : fmt::format(" extends {}({})", n.base_name,
-                                                         args_text(n.base_args))));
+                       n.base_name.empty()
+                           ? ""
+                           : fmt::format(" extends {}({})", n.base_name, args_text(n.base_args))));
       for (const auto& i : n.block->items) node(out, *i, indent + 1);
       break;
     case NodeKind::kVar: {
@@ -107,7 +125,9 @@ void node(std::string& out, const Node& n, int indent) {
                        declarators_text(n.declarators)));
       break;
     }
-    case NodeKind::kObject: line(fmt::format("object {} {}", n.name, declarators_text(n.declarators))); break;
+    case NodeKind::kObject:
+      line(fmt::format("object {} {}", n.name, declarators_text(n.declarators)));
+      break;
     case NodeKind::kMethod:
       line(fmt::format("method {}({})", n.name, params_text(n.params)));
       for (const auto& i : n.block->items) node(out, *i, indent + 1);
@@ -115,7 +135,9 @@ void node(std::string& out, const Node& n, int indent) {
     case NodeKind::kFunction:
       line(fmt::format("function {}({}) = {}", n.name, params_text(n.params), expr_text(*n.expr)));
       break;
-    case NodeKind::kTell: line("tell " + expr_text(*n.expr)); break;
+    case NodeKind::kTell:
+      line("tell " + expr_text(*n.expr));
+      break;
     case NodeKind::kBlock:
       line("block");
       for (const auto& i : n.items) node(out, *i, indent + 1);
@@ -128,13 +150,34 @@ void node(std::string& out, const Node& n, int indent) {
         child(n.else_body);
       }
       break;
-    case NodeKind::kUnless: line("unless " + expr_text(*n.expr)); child(n.body); break;
-    case NodeKind::kAlways: line("always"); child(n.body); break;
-    case NodeKind::kHence: line("hence"); child(n.body); break;
-    case NodeKind::kWhen: line("when " + expr_text(*n.expr)); child(n.body); break;
-    case NodeKind::kEvery: line("every " + expr_text(*n.expr)); child(n.body); break;
-    case NodeKind::kWatching: line("watching " + expr_text(*n.expr)); child(n.body); break;
-    case NodeKind::kWait: line("wait " + expr_text(*n.expr)); child(n.body); break;
+    case NodeKind::kUnless:
+      line("unless " + expr_text(*n.expr));
+      child(n.body);
+      break;
+    case NodeKind::kAlways:
+      line("always");
+      child(n.body);
+      break;
+    case NodeKind::kHence:
+      line("hence");
+      child(n.body);
+      break;
+    case NodeKind::kWhen:
+      line("when " + expr_text(*n.expr));
+      child(n.body);
+      break;
+    case NodeKind::kEvery:
+      line("every " + expr_text(*n.expr));
+      child(n.body);
+      break;
+    case NodeKind::kWatching:
+      line("watching " + expr_text(*n.expr));
+      child(n.body);
+      break;
+    case NodeKind::kWait:
+      line("wait " + expr_text(*n.expr));
+      child(n.body);
+      break;
     case NodeKind::kNew: {
       std::string t = type_text(n.type);
       line(fmt::format("new{} {}", t.empty() ? "" : " " + t, declarators_text(n.declarators)));

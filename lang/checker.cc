@@ -31,28 +31,43 @@ bool ClassInfo::is_subclass_of(const ClassInfo* other) const {
 namespace {
 
 size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      size_t sub = prev[j - 1] + (std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                                       std::tolower(static_cast<unsigned char>(b[j - 1])) ? 0 : 1);
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+  // Optimal string alignment: insertions, deletions, substitutions and swaps of two
+  // neighbouring letters each cost 1 (so "trun" is one edit from "turn"). Case is ignored.
+  auto eq = [](char x, char y) {
+    return std::tolower(static_cast<unsigned char>(x)) ==
+           std::tolower(static_cast<unsigned char>(y));
+  };
+  const size_t n = a.size(), m = b.size();
+  std::vector<std::vector<size_t>> d(n + 1, std::vector<size_t>(m + 1));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (size_t i = 1; i <= n; ++i) {
+    for (size_t j = 1; j <= m; ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                          d[i - 1][j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
+      if (i > 1 && j > 1 && eq(a[i - 1], b[j - 2]) && eq(a[i - 2], b[j - 1])) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
     }
-    std::swap(prev, cur);
   }
-  return prev[b.size()];
+  return d[n][m];
 }
 
 }  // namespace
 
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates) {
-  size_t limit = std::max<size_t>(1, name.size() / 3);
+  // Names of one or two letters only get a guess that keeps their first letter (rr -> r,
+  // h1 -> h0, but not t -> a); longer names allow one edit per three letters.
+  const bool short_name = name.size() <= 2;
+  size_t limit = short_name ? 1 : std::max<size_t>(1, name.size() / 3);
   std::string best;
   size_t best_d = limit + 1;
   for (const auto& c : candidates) {
     if (c == name) continue;
+    if (short_name && (c.empty() || std::tolower(static_cast<unsigned char>(c[0])) !=
+                                        std::tolower(static_cast<unsigned char>(name[0])))) {
+      continue;
+    }
     size_t d = edit_distance(name, c);
     if (d < best_d) {
       best_d = d;
@@ -69,10 +84,10 @@ struct MathBuiltin {
   size_t arity;
 };
 constexpr MathBuiltin kMath[] = {
-    {"sin", 1},   {"cos", 1},   {"tan", 1},   {"asin", 1},  {"acos", 1},  {"atan", 1},
-    {"atan2", 2}, {"exp", 1},   {"log", 1},   {"log10", 1}, {"sqrt", 1},  {"abs", 1},
-    {"min", 2},   {"max", 2},   {"floor", 1}, {"ceil", 1},  {"sign", 1},  {"hypot", 2},
-    {"sinh", 1},  {"cosh", 1},  {"tanh", 1},  {"pow", 2},
+    {"sin", 1},   {"cos", 1},  {"tan", 1},   {"asin", 1},  {"acos", 1}, {"atan", 1},
+    {"atan2", 2}, {"exp", 1},  {"log", 1},   {"log10", 1}, {"sqrt", 1}, {"abs", 1},
+    {"min", 2},   {"max", 2},  {"floor", 1}, {"ceil", 1},  {"sign", 1}, {"hypot", 2},
+    {"sinh", 1},  {"cosh", 1}, {"tanh", 1},  {"pow", 2},
 };
 
 const MathBuiltin* find_math(const std::string& n) {
@@ -96,19 +111,36 @@ struct ParamSig {
   SourceRange range;
 };
 
+// "an int", "a real": the article for a type name.
+std::string with_article(const std::string& noun) {
+  bool vowel = !noun.empty() && std::string("aeiouAEIOU").find(noun[0]) != std::string::npos;
+  return (vowel ? "an " : "a ") + noun;
+}
+
 const char* kind_noun(SymbolKind k) {
   switch (k) {
-    case SymbolKind::kParam: return "parameter";
-    case SymbolKind::kVar: return "variable";
-    case SymbolKind::kDiscrete: return "discrete variable";
-    case SymbolKind::kObject: return "object";
-    case SymbolKind::kMethod: return "method";
-    case SymbolKind::kFunction: return "function";
-    case SymbolKind::kClass: return "class";
-    case SymbolKind::kLoopIndex: return "loop index";
-    case SymbolKind::kTime: return "clock";
-    case SymbolKind::kBuiltinFunction: return "builtin function";
-    case SymbolKind::kNativeFunction: return "native function";
+    case SymbolKind::kParam:
+      return "parameter";
+    case SymbolKind::kVar:
+      return "variable";
+    case SymbolKind::kDiscrete:
+      return "discrete variable";
+    case SymbolKind::kObject:
+      return "object";
+    case SymbolKind::kMethod:
+      return "method";
+    case SymbolKind::kFunction:
+      return "function";
+    case SymbolKind::kClass:
+      return "class";
+    case SymbolKind::kLoopIndex:
+      return "loop index";
+    case SymbolKind::kTime:
+      return "clock";
+    case SymbolKind::kBuiltinFunction:
+      return "builtin function";
+    case SymbolKind::kNativeFunction:
+      return "native function";
   }
   return "name";
 }
@@ -176,6 +208,23 @@ class Checker {
     }
   }
 
+  // A declared name may not hide a builtin or native name: `var time;` would silently
+  // disconnect a model from the clock. Returns false (after reporting) for such a name.
+  bool not_builtin(const std::string& name, SourceRange r) {
+    const char* what = nullptr;
+    if (name == "time") {
+      what = "the builtin clock";
+    } else if (name == "prev" || name == "print" || find_math(name)) {
+      what = "a builtin function";
+    } else if (native_functions_.count(name)) {
+      what = "a native function";
+    }
+    if (what == nullptr) return true;
+    diags_.error(r, fmt::format("duplicate name '{}': it is {} and cannot be redeclared", name,
+                                what));
+    return false;
+  }
+
   void duplicate(const std::string& what, const std::string& name, SourceRange here,
                  SourceRange first) {
     auto* d = diags_.error(here, fmt::format("duplicate {} '{}'", what, name));
@@ -225,6 +274,7 @@ class Checker {
   // Adds the names a declaration introduces to `table` (duplicates reported).
   void declare_into(SymbolTable& table, const Node& n, const ClassInfo* owner) {
     auto add = [&](Symbol s) {
+      if (!not_builtin(s.name, s.range)) return;
       auto it = table.find(s.name);
       if (it != table.end()) {
         duplicate(kind_noun(s.kind), s.name, s.range, it->second.range);
@@ -243,12 +293,12 @@ class Checker {
           }
           if (inherited->node && s.node &&
               inherited->node->params.size() != s.node->params.size()) {
-            auto* d = diags_.error(
-                s.range, fmt::format("'{}' overrides a {} of the base class with {} "
-                                     "parameter{} instead of {}",
-                                     s.name, kind_noun(s.kind), s.node->params.size(),
-                                     s.node->params.size() == 1 ? "" : "s",
-                                     inherited->node->params.size()));
+            auto* d =
+                diags_.error(s.range, fmt::format("'{}' overrides a {} of the base class with {} "
+                                                  "parameter{} instead of {}",
+                                                  s.name, kind_noun(s.kind), s.node->params.size(),
+                                                  s.node->params.size() == 1 ? "" : "s",
+                                                  inherited->node->params.size()));
             Diagnostics::note(d, inherited->range, "overridden here");
           }
         }
@@ -302,9 +352,12 @@ class Checker {
 
   Type scalar_of(const TypeName& t) {
     switch (t.base) {
-      case BaseType::kInt: return Type::of(TypeKind::kInt);
-      case BaseType::kBool: return Type::of(TypeKind::kBool);
-      case BaseType::kString: return Type::of(TypeKind::kString);
+      case BaseType::kInt:
+        return Type::of(TypeKind::kInt);
+      case BaseType::kBool:
+        return Type::of(TypeKind::kBool);
+      case BaseType::kString:
+        return Type::of(TypeKind::kString);
       case BaseType::kClass: {
         const ClassInfo* c = find_class(t.class_name);
         if (c == nullptr) {
@@ -313,7 +366,8 @@ class Checker {
         }
         return Type::object(c);
       }
-      default: return Type::of(TypeKind::kReal);
+      default:
+        return Type::of(TypeKind::kReal);
     }
   }
 
@@ -384,6 +438,7 @@ class Checker {
     cls_ = nullptr;
     SymbolTable earlier;
     for (const auto& p : n.params) {
+      if (!not_builtin(p.name, p.range)) continue;
       Symbol s{SymbolKind::kParam, p.name, p.range, param_type(p, earlier)};
       s.param = &p;
       s.owner = &cls;
@@ -436,15 +491,15 @@ class Checker {
   Type compute_param_type(const Param& p, const SymbolTable& earlier) {
     Type declared = p.type.base == BaseType::kInferred ? Type::error() : scalar_of(p.type);
     if (p.type.base != BaseType::kInferred && declared.is_error()) return declared;
-    if (!p.default_value) return p.type.base == BaseType::kInferred ? Type::of(TypeKind::kReal)
-                                                                    : declared;
+    if (!p.default_value)
+      return p.type.base == BaseType::kInferred ? Type::of(TypeKind::kReal) : declared;
     scopes_.push_back(&earlier);
     Val v = expr(*p.default_value);
     scopes_.pop_back();
     if (v.variable) {
-      diags_.error(p.default_value->range,
-                   fmt::format("the default of parameter '{}' must be a constant expression",
-                               p.name));
+      diags_.error(
+          p.default_value->range,
+          fmt::format("the default of parameter '{}' must be a constant expression", p.name));
     }
     if (p.type.base == BaseType::kInferred) {
       if (v.type.is_error()) return Type::of(TypeKind::kReal);
@@ -604,8 +659,8 @@ class Checker {
     Val v = expr(e);
     if (v.type.is_error()) return;
     if (v.type.kind != TypeKind::kInt) {
-      diags_.error(e.range, fmt::format("an array size must be an int, found {}",
-                                        to_string(v.type)));
+      diags_.error(e.range,
+                   fmt::format("an array size must be an int, found {}", to_string(v.type)));
     } else if (v.variable) {
       diags_.error(e.range, "an array size must be a constant (a number or a parameter)");
     } else if (e.kind == ExprKind::kNumber && e.number < 1) {
@@ -616,6 +671,7 @@ class Checker {
   SymbolTable param_table(const std::vector<Param>& params, bool report_duplicates = false) {
     SymbolTable t;
     for (const auto& p : params) {
+      if (report_duplicates && !not_builtin(p.name, p.range)) continue;
       if (t.count(p.name)) {
         if (report_duplicates) duplicate("parameter", p.name, p.range, t[p.name].range);
         continue;
@@ -652,8 +708,8 @@ class Checker {
     scopes_ = saved_scopes;
     cls_ = saved_cls;
     if (v.type.kind == TypeKind::kVoid || v.type.kind == TypeKind::kString) {
-      diags_.error(fn.expr->range, fmt::format("function '{}' must compute a number or a bool",
-                                               fn.name));
+      diags_.error(fn.expr->range,
+                   fmt::format("function '{}' must compute a number or a bool", fn.name));
       v.type = Type::error();
     }
     auto& slot = function_types_[&fn];
@@ -679,8 +735,12 @@ class Checker {
   void agent(const Node& n) {
     if (diags_.at_limit()) return;
     switch (n.kind) {
-      case NodeKind::kTell: tell(*n.expr); break;
-      case NodeKind::kBlock: block(n); break;
+      case NodeKind::kTell:
+        tell(*n.expr);
+        break;
+      case NodeKind::kBlock:
+        block(n);
+        break;
       case NodeKind::kIf:
         guard(*n.expr, "if");
         agent(*n.body);
@@ -691,7 +751,9 @@ class Checker {
         agent(*n.body);
         break;
       case NodeKind::kAlways:
-      case NodeKind::kHence: agent(*n.body); break;
+      case NodeKind::kHence:
+        agent(*n.body);
+        break;
       case NodeKind::kWhen:
         guard(*n.expr, "when");
         agent(*n.body);
@@ -711,8 +773,8 @@ class Checker {
                                                   "seconds, found {}",
                                                   to_string(v.type)));
         } else if (auto c = constant_value(*n.expr); c && *c < 0) {
-          diags_.error(n.expr->range, fmt::format("the delay of 'wait' must be >= 0, found {}",
-                                                  *c));
+          diags_.error(n.expr->range,
+                       fmt::format("the delay of 'wait' must be >= 0, found {}", *c));
         }
         agent(*n.body);
         break;
@@ -720,6 +782,7 @@ class Checker {
       case NodeKind::kNew: {
         SymbolTable locals;
         for (const auto& d : n.declarators) {
+          if (!not_builtin(d.name, d.range)) continue;
           if (locals.count(d.name)) {
             duplicate("variable", d.name, d.range, locals[d.name].range);
             continue;
@@ -742,9 +805,10 @@ class Checker {
       }
       case NodeKind::kForall: {
         range_bounds(*n.expr, *n.expr2, "forall");
+        not_builtin(n.name, n.name_range);
         SymbolTable index;
-        index.emplace(n.name, Symbol{SymbolKind::kLoopIndex, n.name, n.name_range,
-                                     Type::of(TypeKind::kInt)});
+        index.emplace(
+            n.name, Symbol{SymbolKind::kLoopIndex, n.name, n.name_range, Type::of(TypeKind::kInt)});
         scopes_.push_back(&index);
         agent(*n.body);
         scopes_.pop_back();
@@ -781,27 +845,27 @@ class Checker {
   void tell(const Expr& e) {
     if (e.kind == ExprKind::kCall) {
       Val v = call(e, /*as_agent=*/true);
-      if (v.type.is_error() || v.type.kind == TypeKind::kVoid ||
-          v.type.kind == TypeKind::kBool) {
+      if (v.type.is_error() || v.type.kind == TypeKind::kVoid || v.type.kind == TypeKind::kBool) {
         return;
       }
-      diags_.error(e.range, fmt::format("this call computes a {} value; as an agent a call "
+      diags_.error(e.range, fmt::format("this call computes {} value; as an agent a call "
                                         "must be a method (or constrain its value, e.g. "
                                         "'y = f(x)')",
-                                        to_string(v.type)));
+                                        with_article(to_string(v.type))));
       return;
     }
     Val v = expr(e);
     if (v.type.is_error()) return;
     if (v.type.kind != TypeKind::kBool) {
-      diags_.error(e.range, fmt::format("expected a constraint or a method call, found a {} "
+      diags_.error(e.range, fmt::format("expected a constraint or a method call, found {} "
                                         "expression (did you mean an equation 'x = ...'?)",
-                                        to_string(v.type)));
+                                        with_article(to_string(v.type))));
       return;
     }
     if (!v.variable && e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kEq) {
-      diags_.error(e.range, "this equation constrains no variable (it mentions only "
-                            "parameters and constants)");
+      diags_.error(e.range,
+                   "this equation constrains no variable (it mentions only "
+                   "parameters and constants)");
     }
   }
 
@@ -816,8 +880,7 @@ class Checker {
     return std::nullopt;
   }
 
-  void expect_assignable(const Type& to, const Type& from, SourceRange r,
-                         const std::string& what) {
+  void expect_assignable(const Type& to, const Type& from, SourceRange r, const std::string& what) {
     if (to.is_error() || from.is_error()) return;
     bool ok = to.kind == from.kind || (to.kind == TypeKind::kReal && from.kind == TypeKind::kInt);
     if (ok && to.kind == TypeKind::kObject) ok = from.cls && from.cls->is_subclass_of(to.cls);
@@ -828,33 +891,44 @@ class Checker {
     } else if (to.kind == TypeKind::kInt && from.kind == TypeKind::kReal) {
       hint = " (a real does not convert to int implicitly)";
     }
-    diags_.error(r, fmt::format("{} must be {}, found {}{}", what, to_string(to),
-                                to_string(from), hint));
+    diags_.error(
+        r, fmt::format("{} must be {}, found {}{}", what, to_string(to), to_string(from), hint));
   }
 
   Val expr(const Expr& e) {
     switch (e.kind) {
       case ExprKind::kNumber:
         return {Type::of(e.is_integer ? TypeKind::kInt : TypeKind::kReal), false};
-      case ExprKind::kBool: return {Type::of(TypeKind::kBool), false};
-      case ExprKind::kString: return {Type::of(TypeKind::kString), false};
-      case ExprKind::kName: return name(e);
-      case ExprKind::kMember: return member(e);
-      case ExprKind::kIndex: return index(e);
+      case ExprKind::kBool:
+        return {Type::of(TypeKind::kBool), false};
+      case ExprKind::kString:
+        return {Type::of(TypeKind::kString), false};
+      case ExprKind::kName:
+        return name(e);
+      case ExprKind::kMember:
+        return member(e);
+      case ExprKind::kIndex:
+        return index(e);
       case ExprKind::kCall: {
         Val v = call(e, false);
         if (v.type.kind == TypeKind::kVoid) {
-          diags_.error(e.range, "this is a method call (an agent); it has no value to use in "
-                                "an expression");
+          diags_.error(e.range,
+                       "this is a method call (an agent); it has no value to use in "
+                       "an expression");
           return {Type::error(), true};
         }
         return v;
       }
-      case ExprKind::kDerivative: return derivative(e);
-      case ExprKind::kUnary: return unary(e);
-      case ExprKind::kBinary: return binary(e);
-      case ExprKind::kConditional: return conditional(e);
-      case ExprKind::kSum: return sum(e);
+      case ExprKind::kDerivative:
+        return derivative(e);
+      case ExprKind::kUnary:
+        return unary(e);
+      case ExprKind::kBinary:
+        return binary(e);
+      case ExprKind::kConditional:
+        return conditional(e);
+      case ExprKind::kSum:
+        return sum(e);
     }
     return {};
   }
@@ -863,11 +937,14 @@ class Checker {
     resolved_[&e] = &s;
     switch (s.kind) {
       case SymbolKind::kParam:
-      case SymbolKind::kLoopIndex: return {s.type, false};
+      case SymbolKind::kLoopIndex:
+        return {s.type, false};
       case SymbolKind::kVar:
       case SymbolKind::kDiscrete:
-      case SymbolKind::kTime: return {s.type, true};
-      case SymbolKind::kObject: return {s.type, false};
+      case SymbolKind::kTime:
+        return {s.type, true};
+      case SymbolKind::kObject:
+        return {s.type, false};
       case SymbolKind::kMethod:
       case SymbolKind::kFunction:
       case SymbolKind::kBuiltinFunction:
@@ -890,14 +967,14 @@ class Checker {
         return {Type::error(), false};
       }
       if (find_math(e.text) || e.text == "prev" || e.text == "print") {
-        diags_.error(e.range, fmt::format("'{}' is a builtin function; call it with arguments",
-                                          e.text));
+        diags_.error(e.range,
+                     fmt::format("'{}' is a builtin function; call it with arguments", e.text));
         return {Type::error(), false};
       }
       std::string hint = closest_name(e.text, visible_names());
-      diags_.error(e.range, hint.empty()
-                                ? fmt::format("unknown name '{}'", e.text)
-                                : fmt::format("unknown name '{}'; did you mean '{}'?", e.text, hint));
+      diags_.error(e.range, hint.empty() ? fmt::format("unknown name '{}'", e.text)
+                                         : fmt::format("unknown name '{}'; did you mean '{}'?",
+                                                       e.text, hint));
       return {Type::error(), true};
     }
     return symbol_value(*s, e);
@@ -945,21 +1022,24 @@ class Checker {
     Val base = expr(*e.a);
     Val i = expr(*e.b);
     if (!i.type.is_error() && i.type.kind != TypeKind::kInt) {
-      diags_.error(e.b->range, fmt::format("an array index must be an int, found {}",
-                                           to_string(i.type)));
+      diags_.error(e.b->range,
+                   fmt::format("an array index must be an int, found {}", to_string(i.type)));
     }
     if (base.type.is_error()) return {Type::error(), true};
     if (base.type.kind != TypeKind::kArray) {
-      diags_.error(e.a->range, fmt::format("only arrays can be indexed; this is a {}",
-                                           to_string(base.type)));
+      diags_.error(e.a->range,
+                   fmt::format("only arrays can be indexed; this is a {}", to_string(base.type)));
       return {Type::error(), true};
     }
-    if (e.b->kind == ExprKind::kNumber && e.b->is_integer && base.type.size >= 0 &&
-        (e.b->number < 0 || e.b->number >= static_cast<double>(base.type.size))) {
-      diags_.error(e.b->range, fmt::format("index {} is out of range: the array has {} "
-                                           "element{} (indexes 0 to {})",
-                                           e.b->number, base.type.size,
-                                           base.type.size == 1 ? "" : "s", base.type.size - 1));
+    auto k = constant_value(*e.b);
+    if (k && (*k < 0 || (base.type.size >= 0 && *k >= static_cast<double>(base.type.size)))) {
+      diags_.error(e.b->range,
+                   base.type.size >= 0
+                       ? fmt::format("index {} is out of range: the array has {} element{} "
+                                     "(indexes 0 to {})",
+                                     *k, base.type.size, base.type.size == 1 ? "" : "s",
+                                     base.type.size - 1)
+                       : fmt::format("index {} is out of range: indexes start at 0", *k));
     }
     if (auto it = resolved_.find(e.a.get()); it != resolved_.end()) resolved_[&e] = it->second;
     return {base.type.element_type(), base.variable || i.variable};
@@ -978,14 +1058,16 @@ class Checker {
     Val v = expr(*e.a);
     if (v.type.is_error()) return {Type::error(), true};
     if (e.derivative_order > 1) {
-      diags_.error(e.range, "not supported yet: derivatives of order 2 or more; introduce a "
-                            "velocity variable (v = x', a = v')");
+      diags_.error(e.range,
+                   "not supported yet: derivatives of order 2 or more; introduce a "
+                   "velocity variable (v = x', a = v')");
       return {Type::of(TypeKind::kReal), true};
     }
     const Symbol* s = referenced(*e.a);
     if (s == nullptr) {
-      diags_.error(e.range, "only a variable can be differentiated; introduce a variable for "
-                            "this expression");
+      diags_.error(e.range,
+                   "only a variable can be differentiated; introduce a variable for "
+                   "this expression");
       return {Type::of(TypeKind::kReal), true};
     }
     switch (s->kind) {
@@ -1016,8 +1098,7 @@ class Checker {
     if (v.type.is_error()) return v;
     if (e.unary_op == UnaryOp::kNot) {
       if (v.type.kind != TypeKind::kBool) {
-        diags_.error(e.range, fmt::format("'!' needs a bool operand, found {}",
-                                          to_string(v.type)));
+        diags_.error(e.range, fmt::format("'!' needs a bool operand, found {}", to_string(v.type)));
         return {Type::error(), v.variable};
       }
       return v;
@@ -1088,8 +1169,8 @@ class Checker {
     Val b = expr(*e.c);
     bool var = c.variable || a.variable || b.variable;
     if (!c.type.is_error() && c.type.kind != TypeKind::kBool) {
-      diags_.error(e.a->range, fmt::format("the condition of '?:' must be bool, found {}",
-                                           to_string(c.type)));
+      diags_.error(e.a->range,
+                   fmt::format("the condition of '?:' must be bool, found {}", to_string(c.type)));
     }
     if (a.type.is_error() || b.type.is_error()) return {Type::error(), var};
     if (a.type.is_numeric() && b.type.is_numeric()) {
@@ -1105,9 +1186,10 @@ class Checker {
 
   Val sum(const Expr& e) {
     range_bounds(*e.a, *e.b, "sum");
+    not_builtin(e.text, e.name_range);
     SymbolTable index;
-    index.emplace(e.text, Symbol{SymbolKind::kLoopIndex, e.text, e.name_range,
-                                 Type::of(TypeKind::kInt)});
+    index.emplace(e.text,
+                  Symbol{SymbolKind::kLoopIndex, e.text, e.name_range, Type::of(TypeKind::kInt)});
     scopes_.push_back(&index);
     Val v = expr(*e.c);
     scopes_.pop_back();
@@ -1145,14 +1227,18 @@ class Checker {
 
   Type scalar_quiet(const TypeName& t) {
     switch (t.base) {
-      case BaseType::kInt: return Type::of(TypeKind::kInt);
-      case BaseType::kBool: return Type::of(TypeKind::kBool);
-      case BaseType::kString: return Type::of(TypeKind::kString);
+      case BaseType::kInt:
+        return Type::of(TypeKind::kInt);
+      case BaseType::kBool:
+        return Type::of(TypeKind::kBool);
+      case BaseType::kString:
+        return Type::of(TypeKind::kString);
       case BaseType::kClass: {
         const ClassInfo* c = find_class(t.class_name);
         return c ? Type::object(c) : Type::error();
       }
-      default: return Type::of(TypeKind::kReal);
+      default:
+        return Type::of(TypeKind::kReal);
     }
   }
 
@@ -1192,10 +1278,10 @@ class Checker {
           continue;
         }
         if (positional >= sig.size()) {
-          auto* d = diags_.error(a.value->range,
-                                 fmt::format("too many arguments for {}: it takes {}, given {}",
-                                             what, sig.size(), count_positional(args)));
-          Diagnostics::note(d, decl_range, "declared here");
+          auto* d = diags_.error(
+              a.value->range, fmt::format("too many arguments for {}: it takes {}, given {}", what,
+                                          sig.size(), count_positional(args)));
+          if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
           return;
         }
         bound[positional++] = &a;
@@ -1207,26 +1293,24 @@ class Checker {
         ok = false;
         continue;
       }
-      auto it = std::find_if(sig.begin(), sig.end(), [&](const ParamSig& p) {
-        return p.name == a.name;
-      });
+      auto it =
+          std::find_if(sig.begin(), sig.end(), [&](const ParamSig& p) { return p.name == a.name; });
       if (it == sig.end()) {
         std::vector<std::string> names;
         for (const auto& p : sig) names.push_back(p.name);
         std::string hint = closest_name(a.name, names);
-        auto* d = diags_.error(a.name_range,
-                               hint.empty()
-                                   ? fmt::format("{} has no parameter '{}'", what, a.name)
-                                   : fmt::format("{} has no parameter '{}'; did you mean '{}'?",
-                                                 what, a.name, hint));
-        Diagnostics::note(d, decl_range, "declared here");
+        auto* d = diags_.error(
+            a.name_range, hint.empty() ? fmt::format("{} has no parameter '{}'", what, a.name)
+                                       : fmt::format("{} has no parameter '{}'; did you mean '{}'?",
+                                                     what, a.name, hint));
+        if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
         ok = false;
         continue;
       }
       size_t k = static_cast<size_t>(it - sig.begin());
       if (bound[k] != nullptr) {
-        diags_.error(a.name_range, fmt::format("parameter '{}' of {} is given twice", a.name,
-                                               what));
+        diags_.error(a.name_range,
+                     fmt::format("parameter '{}' of {} is given twice", a.name, what));
         ok = false;
         continue;
       }
@@ -1235,11 +1319,11 @@ class Checker {
     for (size_t k = 0; k < sig.size(); ++k) {
       if (bound[k] == nullptr) {
         if (!sig[k].has_default && ok) {
-          auto* d = diags_.error(call_range,
-                                 fmt::format("missing argument '{}' for {} (it has no default)",
-                                             sig[k].name, what));
-          Diagnostics::note(d, sig[k].range.valid() ? sig[k].range : decl_range,
-                            "parameter declared here");
+          auto* d = diags_.error(
+              call_range,
+              fmt::format("missing argument '{}' for {} (it has no default)", sig[k].name, what));
+          SourceRange where = sig[k].range.valid() ? sig[k].range : decl_range;
+          if (where.valid()) Diagnostics::note(d, where, "parameter declared here");
         }
         continue;
       }
@@ -1254,8 +1338,8 @@ class Checker {
   }
 
   static size_t count_positional(const std::vector<Argument>& args) {
-    return static_cast<size_t>(std::count_if(args.begin(), args.end(),
-                                             [](const Argument& a) { return a.name.empty(); }));
+    return static_cast<size_t>(
+        std::count_if(args.begin(), args.end(), [](const Argument& a) { return a.name.empty(); }));
   }
 
   void arity_exact(const std::string& fname, size_t want, const Expr& e) {
@@ -1290,12 +1374,13 @@ class Checker {
           arity_exact(n, m->arity, e);
           bool var = false;
           for (const auto& a : e.args) {
-            if (!a.name.empty()) diags_.error(a.name_range, "math functions take no named arguments");
+            if (!a.name.empty())
+              diags_.error(a.name_range, "math functions take no named arguments");
             Val v = expr(*a.value);
             var = var || v.variable;
             if (!v.type.is_error() && !v.type.is_numeric()) {
-              diags_.error(a.value->range, fmt::format("'{}' needs numbers, found {}", n,
-                                                       to_string(v.type)));
+              diags_.error(a.value->range,
+                           fmt::format("'{}' needs numbers, found {}", n, to_string(v.type)));
             }
           }
           return {Type::of(TypeKind::kReal), var};
@@ -1305,9 +1390,9 @@ class Checker {
         for (const auto& name : visible_names()) fns.push_back(name);
         std::string hint = closest_name(n, fns);
         diags_.error(callee.range,
-                     hint.empty() ? fmt::format("unknown function '{}'", n)
-                                  : fmt::format("unknown function '{}'; did you mean '{}'?", n,
-                                                hint));
+                     hint.empty()
+                         ? fmt::format("unknown function '{}'", n)
+                         : fmt::format("unknown function '{}'; did you mean '{}'?", n, hint));
         for (const auto& a : e.args) expr(*a.value);
         return {Type::error(), true};
       }
@@ -1356,13 +1441,17 @@ class Checker {
       for (const auto& a : e.args) expr(*a.value);
       return {Type::error(), true};
     }
+    if (!e.args[0].name.empty()) {
+      diags_.error(e.args[0].name_range, "prev takes no named arguments: write prev(x)");
+      return {Type::error(), true};
+    }
     const Expr& arg = *e.args[0].value;
     Val v = expr(arg);
     if (v.type.is_error()) return {Type::error(), true};
     const Symbol* s = referenced(arg);
     if (s == nullptr || (s->kind != SymbolKind::kVar && s->kind != SymbolKind::kDiscrete)) {
-      std::string what = s ? fmt::format("{} '{}'", kind_noun(s->kind), s->name)
-                           : std::string("an expression");
+      std::string what =
+          s ? fmt::format("{} '{}'", kind_noun(s->kind), s->name) : std::string("an expression");
       diags_.error(arg.range, fmt::format("prev() needs a variable; this is {}", what));
       return {Type::error(), true};
     }

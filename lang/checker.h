@@ -26,15 +26,15 @@
 namespace hcc::lang {
 
 enum class SymbolKind {
-  kParam,          // class/method/function parameter: a constant
-  kVar,            // var: continuous (or algebraic) variable
-  kDiscrete,       // discrete variable
-  kObject,         // sub-object field
-  kMethod,         // agent method
-  kFunction,       // value function
-  kClass,          // a class name
-  kLoopIndex,      // forall / sum index: an int constant
-  kTime,           // the clock
+  kParam,      // class/method/function parameter: a constant
+  kVar,        // var: continuous (or algebraic) variable
+  kDiscrete,   // discrete variable
+  kObject,     // sub-object field
+  kMethod,     // agent method
+  kFunction,   // value function
+  kClass,      // a class name
+  kLoopIndex,  // forall / sum index: an int constant
+  kTime,       // the clock
   kBuiltinFunction,
   kNativeFunction,
 };
@@ -42,23 +42,23 @@ enum class SymbolKind {
 struct Symbol {
   SymbolKind kind;
   std::string name;
-  SourceRange range;     // where it is declared (invalid for builtins)
-  Type type;             // value type (for kMethod: kVoid)
-  const Node* node = nullptr;         // declaring node (var, object, method, function, class)
-  const Param* param = nullptr;       // kParam
+  SourceRange range;             // where it is declared (invalid for builtins)
+  Type type;                     // value type (for kMethod: kVoid)
+  const Node* node = nullptr;    // declaring node (var, object, method, function, class)
+  const Param* param = nullptr;  // kParam
   const Declarator* declarator = nullptr;
   const NativeFunctionDecl* native = nullptr;
-  const ClassInfo* owner = nullptr;   // the class that declares a member
+  const ClassInfo* owner = nullptr;  // the class that declares a member
 };
 
 /// A checked class: its members (own and inherited), in one table.
 struct ClassInfo {
   std::string name;
-  const Node* node = nullptr;                   // null for native classes
-  const NativeClassDecl* native = nullptr;      // non-null for native classes
+  const Node* node = nullptr;               // null for native classes
+  const NativeClassDecl* native = nullptr;  // non-null for native classes
   const ClassInfo* base = nullptr;
-  std::vector<Symbol> params;                   // constructor parameters, in order
-  std::map<std::string, Symbol> members;        // own members, including params
+  std::vector<Symbol> params;             // constructor parameters, in order
+  std::map<std::string, Symbol> members;  // own members, including params
   SourceRange range;
 
   /// Looks a member up here, then in the bases.

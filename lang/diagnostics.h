@@ -11,9 +11,9 @@
 // says how many were suppressed.
 #pragma once
 
+#include <deque>
 #include <iosfwd>
 #include <string>
-#include <deque>
 #include <vector>
 
 #include "lang/source.h"

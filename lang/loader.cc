@@ -55,9 +55,8 @@ class Loader {
   void load(const std::string& key, const std::string& display, std::string text) {
     if (text.size() > options_.max_file_bytes) {
       int id = sources_.add(display, "");
-      diags_.error({id, {1, 1}, {1, 1}},
-                   fmt::format("file too large ({} bytes; the limit is {})", text.size(),
-                               options_.max_file_bytes));
+      diags_.error({id, {1, 1}, {1, 1}}, fmt::format("file too large ({} bytes; the limit is {})",
+                                                     text.size(), options_.max_file_bytes));
       if (out_.main_file < 0) out_.main_file = id;
       return;
     }
@@ -101,8 +100,8 @@ class Loader {
     if (found.empty()) {
       std::string where;
       for (const auto& t : tried) where += (where.empty() ? "" : ", ") + t;
-      diags_.error(imp.name_range,
-                   fmt::format("cannot find imported file \"{}\" (looked for: {})", imp.name, where));
+      diags_.error(imp.name_range, fmt::format("cannot find imported file \"{}\" (looked for: {})",
+                                               imp.name, where));
       return;
     }
     std::string key = fs_.canonical(found);
@@ -142,8 +141,8 @@ bool load_program(const std::string& main_path, FileSource& fs, const LoadOption
                   SourceManager& sources, Diagnostics& diags, Compilation& out) {
   auto text = fs.read(main_path);
   if (!text) return false;
-  Loader(fs, options, sources, diags, out).load(fs.canonical(main_path), main_path,
-                                                std::move(*text));
+  Loader(fs, options, sources, diags, out)
+      .load(fs.canonical(main_path), main_path, std::move(*text));
   return true;
 }
 

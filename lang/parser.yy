@@ -316,18 +316,17 @@ void BisonParser::error(const location_type& loc, const std::string& msg) {
 
 void BisonParser::report_syntax_error(const context& yyctx) const {
   if (ctx.fatal) return;  // the scanner already said why it stopped
-  symbol_kind_type expected[8];
-  int n = yyctx.expected_tokens(expected, 8);
+  symbol_kind_type expected[symbol_kind::YYNTOKENS];
+  int n = yyctx.expected_tokens(expected, symbol_kind::YYNTOKENS);
   std::vector<std::string> names;
-  for (int i = 0; i < n && i < 8; ++i) {
+  for (int i = 0; i < n; ++i) {
     if (expected[i] == symbol_kind::S_YYerror) continue;
     names.push_back(build::token_display(symbol_name(expected[i])));
   }
   auto lookahead = yyctx.token();
   std::string got = build::token_display(symbol_name(lookahead));
   ctx.diags.error(yyctx.location(),
-                  build::syntax_message(ctx, got, lookahead == symbol_kind::S_YYEOF, names,
-                                        n > 7));
+                  build::syntax_message(ctx, got, lookahead == symbol_kind::S_YYEOF, names));
 }
 
 }  // namespace hcc::lang::yy

@@ -13,14 +13,22 @@ Type Type::element_type() const {
 
 std::string to_string(const Type& t) {
   switch (t.kind) {
-    case TypeKind::kError: return "<error>";
-    case TypeKind::kVoid: return "an agent (no value)";
-    case TypeKind::kReal: return "real";
-    case TypeKind::kInt: return "int";
-    case TypeKind::kBool: return "bool";
-    case TypeKind::kString: return "string";
-    case TypeKind::kObject: return t.cls ? t.cls->name : "object";
-    case TypeKind::kArray: return "array of " + to_string(t.element_type());
+    case TypeKind::kError:
+      return "<error>";
+    case TypeKind::kVoid:
+      return "an agent (no value)";
+    case TypeKind::kReal:
+      return "real";
+    case TypeKind::kInt:
+      return "int";
+    case TypeKind::kBool:
+      return "bool";
+    case TypeKind::kString:
+      return "string";
+    case TypeKind::kObject:
+      return t.cls ? t.cls->name : "object";
+    case TypeKind::kArray:
+      return "array of " + to_string(t.element_type());
   }
   return "?";
 }

@@ -20,13 +20,15 @@ enum class TypeKind { kError, kVoid, kReal, kInt, kBool, kString, kObject, kArra
 
 struct Type {
   TypeKind kind = TypeKind::kError;
-  const ClassInfo* cls = nullptr;      // kObject, or the element class of an array
+  const ClassInfo* cls = nullptr;       // kObject, or the element class of an array
   TypeKind element = TypeKind::kError;  // kArray: element kind (kReal, kInt, kBool, kObject)
   long long size = -1;                  // kArray: element count when known, else -1
 
   static Type error() { return {}; }
   static Type of(TypeKind k) { return Type{k, nullptr, TypeKind::kError, -1}; }
-  static Type object(const ClassInfo* c) { return Type{TypeKind::kObject, c, TypeKind::kError, -1}; }
+  static Type object(const ClassInfo* c) {
+    return Type{TypeKind::kObject, c, TypeKind::kError, -1};
+  }
 
   bool is_error() const { return kind == TypeKind::kError; }
   bool is_numeric() const { return kind == TypeKind::kReal || kind == TypeKind::kInt; }

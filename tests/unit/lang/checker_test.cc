@@ -102,7 +102,8 @@ TEST(Checker, InheritanceProblems) {
 TEST(Checker, ImportsMissingAndCyclic) {
   auto c = check_text("import \"nope.hcc\";");
   EXPECT_THAT(c.errors(), ElementsAre(HasSubstr("cannot find imported file \"nope.hcc\"")));
-  c = check_text("import \"a.hcc\";", {{"a.hcc", "import \"b.hcc\";"}, {"b.hcc", "import \"a.hcc\";"}});
+  c = check_text("import \"a.hcc\";",
+                 {{"a.hcc", "import \"b.hcc\";"}, {"b.hcc", "import \"a.hcc\";"}});
   EXPECT_THAT(c.errors(), ElementsAre(HasSubstr("import cycle: a.hcc -> b.hcc -> a.hcc")));
 }
 
@@ -123,6 +124,34 @@ TEST(Checker, NativeDeclarationsAreVisible) {
 TEST(Checker, ClosestName) {
   EXPECT_EQ(closest_name("BaseDriv", {"BaseDrive", "BaseAbort"}), "BaseDrive");
   EXPECT_EQ(closest_name("xyz", {"speed", "time"}), "");
+}
+
+}  // namespace
+}  // namespace hcc::lang
+
+namespace hcc::lang {
+namespace {
+
+TEST(Checker, SuggestionsForShortNamesKeepTheFirstLetter) {
+  EXPECT_EQ(closest_name("t", {"a", "x"}), "");
+  EXPECT_EQ(closest_name("rr", {"r", "k"}), "r");
+  EXPECT_EQ(closest_name("h1", {"h0"}), "h0");
+  EXPECT_EQ(closest_name("trun", {"turn", "time"}), "turn");  // a swap is one edit
+}
+
+TEST(Checker, NativeArgumentErrorsCarryNoLocationlessNote) {
+  NativeDecls natives;
+  natives.functions.push_back({"height", {{"x"}, {"y"}}, TypeKind::kReal, ""});
+  auto c = check_text("class A { var z, x; z = height(x) }", {}, natives);
+  ASSERT_EQ(c.diags->all().size(), 1u);
+  EXPECT_TRUE(c.diags->all()[0].notes.empty());
+}
+
+TEST(Checker, BuiltinNamesCannotBeRedeclared) {
+  auto c = check_text("class A { var time; }");
+  EXPECT_THAT(c.errors(), ::testing::ElementsAre(
+                              "duplicate name 'time': it is the builtin clock and cannot be "
+                              "redeclared"));
 }
 
 }  // namespace

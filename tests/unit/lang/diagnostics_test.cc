@@ -45,7 +45,9 @@ TEST(Diagnostics, CapsTheNumberOfErrorsAndSaysSo) {
 
 TEST(Diagnostics, NonPrintableBytesAreMasked) {
   SourceManager sources;
-  int f = sources.add("t.hcc", std::string("a\x01" "b\n", 4));
+  int f = sources.add("t.hcc", std::string("a\x01"
+                                           "b\n",
+                                           4));
   Diagnostics diags(sources);
   auto* d = diags.error({f, {1, 2}, {1, 3}}, "m");
   EXPECT_EQ(diags.render(*d), "t.hcc:1:2: error: m\n  a?b\n   ^\n");
