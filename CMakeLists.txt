@@ -34,15 +34,20 @@ find_package(nlohmann_json REQUIRED)
 # Where `import "rovers/..."` finds the library when run from the source tree.
 set(HCC_SOURCE_LIBRARY_DIR "${CMAKE_SOURCE_DIR}")
 
+if(HCC_FUZZ)
+  # The fuzz build instruments only the front end: it is what reads untrusted text.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(lang)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 add_subdirectory(lang)
 add_subdirectory(solver)
 add_subdirectory(runtime)
 add_subdirectory(stdlib)
 add_subdirectory(cli)
-
-if(HCC_FUZZ)
-  add_subdirectory(tests/fuzz)
-endif()
 
 if(HCC_BUILD_TESTS)
   enable_testing()

@@ -1,7 +1,7 @@
 // hcc: the HybridCC command-line driver. The one place that knows every layer: it
 // registers the standard library's natives and dispatches subcommands.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <iostream>
 
