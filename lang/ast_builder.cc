@@ -350,14 +350,14 @@ std::string syntax_message(const ParseContext& ctx, const std::string& got, bool
     return std::find(v.begin(), v.end(), t) != v.end();
   };
   static const std::vector<std::string> kOperators = {
-      "'+'",  "'-'", "'*'",  "'/'",  "'^'",  "'='", "'=='", "'!='", "'<'", "'<='",
+      "'+'", "'-'",  "'*'",  "'/'",  "'^'", "'='",  "'=='", "'!='", "'<'", "'<='",
       "'>'", "'>='", "'&&'", "'||'", "'?'", "'\''", "'.'",  "'['",  "'('"};
   static const std::vector<std::string> kExprStarts = {
-      "identifier", "number", "string literal", "'true'", "'false'",
-      "'('",        "'-'",    "'+'",            "'!'",    "'sum'"};
-  static const std::vector<std::string> kAgentStarts = {
-      "'{'", "'if'", "'unless'", "'always'", "'hence'", "'when'",
-      "'every'", "'do'", "'wait'", "'new'", "'forall'"};
+      "identifier", "number", "string literal", "'true'", "'false'", "'('", "'-'",
+      "'+'",        "'!'",    "'sum'"};
+  static const std::vector<std::string> kAgentStarts = {"'{'",     "'if'",   "'unless'", "'always'",
+                                                        "'hence'", "'when'", "'every'",  "'do'",
+                                                        "'wait'",  "'new'",  "'forall'"};
   std::vector<std::string> expected = expected_all;
   auto remove_all = [&](const std::vector<std::string>& drop) {
     std::erase_if(expected, [&](const std::string& t) { return has(drop, t); });

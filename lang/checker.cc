@@ -43,8 +43,8 @@ size_t edit_distance(const std::string& a, const std::string& b) {
   for (size_t j = 0; j <= m; ++j) d[0][j] = j;
   for (size_t i = 1; i <= n; ++i) {
     for (size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
-                          d[i - 1][j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
+      d[i][j] = std::min(
+          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
       if (i > 1 && j > 1 && eq(a[i - 1], b[j - 2]) && eq(a[i - 2], b[j - 1])) {
         d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
       }
@@ -220,8 +220,8 @@ class Checker {
       what = "a native function";
     }
     if (what == nullptr) return true;
-    diags_.error(r, fmt::format("duplicate name '{}': it is {} and cannot be redeclared", name,
-                                what));
+    diags_.error(r,
+                 fmt::format("duplicate name '{}': it is {} and cannot be redeclared", name, what));
     return false;
   }
 
@@ -1033,13 +1033,13 @@ class Checker {
     }
     auto k = constant_value(*e.b);
     if (k && (*k < 0 || (base.type.size >= 0 && *k >= static_cast<double>(base.type.size)))) {
-      diags_.error(e.b->range,
-                   base.type.size >= 0
-                       ? fmt::format("index {} is out of range: the array has {} element{} "
-                                     "(indexes 0 to {})",
-                                     *k, base.type.size, base.type.size == 1 ? "" : "s",
-                                     base.type.size - 1)
-                       : fmt::format("index {} is out of range: indexes start at 0", *k));
+      diags_.error(
+          e.b->range,
+          base.type.size >= 0
+              ? fmt::format("index {} is out of range: the array has {} element{} "
+                            "(indexes 0 to {})",
+                            *k, base.type.size, base.type.size == 1 ? "" : "s", base.type.size - 1)
+              : fmt::format("index {} is out of range: indexes start at 0", *k));
     }
     if (auto it = resolved_.find(e.a.get()); it != resolved_.end()) resolved_[&e] = it->second;
     return {base.type.element_type(), base.variable || i.variable};

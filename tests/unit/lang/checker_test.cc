@@ -149,9 +149,9 @@ TEST(Checker, NativeArgumentErrorsCarryNoLocationlessNote) {
 
 TEST(Checker, BuiltinNamesCannotBeRedeclared) {
   auto c = check_text("class A { var time; }");
-  EXPECT_THAT(c.errors(), ::testing::ElementsAre(
-                              "duplicate name 'time': it is the builtin clock and cannot be "
-                              "redeclared"));
+  EXPECT_THAT(c.errors(),
+              ::testing::ElementsAre("duplicate name 'time': it is the builtin clock and cannot be "
+                                     "redeclared"));
 }
 
 }  // namespace
