@@ -16,3 +16,10 @@ build() {
     cat "$dir.configure.log"; echo "configure failed: $dir" >&2; return 1; }
   cmake --build "$dir" -j "$JOBS"
 }
+
+# The folders holding .hcc models that exist in this checkout.
+model_dirs() {
+  for d in "$ROOT/tests/language" "$ROOT/examples" "$ROOT/rovers"; do
+    [ -d "$d" ] && printf '%s\n' "$d"
+  done
+}
