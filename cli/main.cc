@@ -7,6 +7,7 @@
 
 #include "cli/check_command.h"
 #include "cli/exit_codes.h"
+#include "cli/run_command.h"
 
 #ifndef HCC_VERSION
 #define HCC_VERSION "0.0.0"
@@ -28,6 +29,27 @@ int main(int argc, char** argv) {
   check_cmd->add_flag("--dump-ast", check.dump_ast, "Print the main file's syntax tree");
   check_cmd->add_flag("-q,--quiet", check.quiet, "Print nothing for valid files");
 
+  RunOptions run;
+  auto* run_cmd = app.add_subcommand("run", "Check and simulate a model, writing a CSV");
+  run_cmd->add_option("file", run.file, "Model file (.hcc)")->required();
+  run_cmd->add_option("--until", run.until, "End time of the run (s)")->required();
+  run_cmd->add_option("--dt", run.dt, "Output step (s); default: until/100");
+  run_cmd->add_option("--out", run.out, "CSV file ('-' for standard output); default: FILE.csv");
+  run_cmd->add_option("--events", run.events, "Write the events log (CSV) to this file");
+  run_cmd->add_option("--record", run.record, "Record only paths matching this glob (repeatable)");
+  run_cmd->add_option("--param", run.params, "Override a parameter: path=value (repeatable)");
+  run_cmd->add_option("-I,--include", run.include_dirs, "Extra folder to search for imports");
+  run_cmd->add_option("--rtol", run.rtol, "Relative tolerance of IDA")->default_val(1e-6);
+  run_cmd->add_option("--atol", run.atol, "Absolute tolerance of IDA")->default_val(1e-8);
+  run_cmd
+      ->add_option("--zeno-points", run.zeno_points,
+                   "Zeno guard: this many point phases within --zeno-window stop the run")
+      ->default_val(1000);
+  run_cmd->add_option("--zeno-window", run.zeno_window, "Zeno guard window (s)")->default_val(1e-6);
+  run_cmd->add_option("--max-errors", run.max_errors, "Stop after this many model errors")
+      ->default_val(20);
+  run_cmd->add_flag("--stats", run.stats, "Print solver statistics on standard error");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -42,5 +64,6 @@ int main(int argc, char** argv) {
   }
 
   if (check_cmd->parsed()) return run_check(check, std::cout, std::cerr);
+  if (run_cmd->parsed()) return run_model(run, std::cout, std::cerr);
   return kExitUsage;
 }

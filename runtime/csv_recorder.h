@@ -1,0 +1,43 @@
+// The run's output files: a CSV of the recorded variables and an optional events log.
+//
+// Rows are written as they come (streamed, never held), so a run that fails keeps
+// everything up to the failure. CSV: `time,<dotted paths>`; a row at every output step
+// and two rows at each point phase (the left limit, then the new value); bools as 0/1;
+// numbers with 17 significant digits so values survive a round trip.
+#pragma once
+
+#include <fstream>
+#include <iosfwd>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "runtime/engine.h"
+
+namespace hcc::runtime {
+
+class CsvRecorder : public Recorder {
+ public:
+  /// `patterns`: glob patterns (`*`, `?`) over dotted paths; empty records every variable.
+  CsvRecorder(std::ostream& csv, std::ostream* events, std::vector<std::string> patterns);
+  void begin(const Model& model) override;
+  void row(double t, const Model& model, bool left_limit) override;
+  void event(double t, const std::string& cause, const std::vector<int>& changed,
+             const Model& model) override;
+  void end() override;
+  /// The number of recorded columns (after `begin`).
+  size_t columns() const { return columns_.size(); }
+
+ private:
+  std::ostream& csv_;
+  std::ostream* events_;
+  std::vector<std::regex> patterns_;
+  std::vector<int> columns_;
+  double last_t_ = -1.0;
+  bool last_left_ = false;
+};
+
+/// True when `path` matches the glob `pattern` (`*` any run, `?` one character).
+bool glob_match(const std::string& pattern, const std::string& path);
+
+}  // namespace hcc::runtime

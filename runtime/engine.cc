@@ -1,0 +1,1131 @@
+#include "runtime/engine.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <set>
+
+#include "runtime/evaluator.h"
+#include "solver/ida_solver.h"
+#include "solver/point_solver.h"
+#include "solver/structure.h"
+
+namespace hcc::runtime {
+
+using lang::BinaryOp;
+using lang::Expr;
+using lang::ExprKind;
+using lang::Node;
+using lang::NodeKind;
+
+namespace {
+
+// A `do ... watching` scope: once aborted, everything started inside it stops.
+struct Scope {
+  bool aborted = false;
+  std::shared_ptr<Scope> parent;
+  bool alive() const {
+    for (const Scope* s = this; s != nullptr; s = s->parent.get()) {
+      if (s->aborted) return false;
+    }
+    return true;
+  }
+};
+using ScopePtr = std::shared_ptr<Scope>;
+
+bool alive(const ScopePtr& s) { return !s || s->alive(); }
+
+struct Job {
+  const Node* node = nullptr;
+  EnvPtr env;
+  ScopePtr scope;
+};
+
+struct Persistent {
+  Job job;
+  double since;  // runs at instants after `since`, and in intervals from `since` on
+};
+
+struct Watcher {
+  enum Kind { kWhen, kEvery, kWatching } kind;
+  const Expr* cond;
+  EnvPtr env;
+  ScopePtr scope;    // the watcher itself dies with this scope
+  const Node* body;  // kWhen, kEvery
+  ScopePtr target;   // kWatching: the scope to abort
+  bool done = false;
+  bool last = false;  // kEvery: the condition's value at the previous instant
+  bool fired_now = false;
+};
+
+struct Ask {
+  const Node* node;  // kIf (then, else?) or kUnless (else only)
+  EnvPtr env;
+  ScopePtr scope;
+  bool fired = false;
+  bool default_fired = false;
+};
+
+struct Equation {
+  const Expr* expr;  // a kEq binary, or an initial value (then `init_var` >= 0)
+  EnvPtr env;
+  lang::SourceRange range;
+  int init_var = -1;
+};
+
+struct BoolTell {
+  int var;
+  const Expr* value;  // null: true
+  bool negate = false;
+  EnvPtr env;
+};
+
+struct Call {
+  const Expr* expr;
+  EnvPtr env;
+  ScopePtr scope;
+  bool done = false;
+};
+
+std::string where(const lang::SourceRange& r) {
+  return r.valid() ? fmt::format("line {}:{}", r.begin.line, r.begin.column) : "?";
+}
+
+}  // namespace
+
+struct Engine::Impl {
+  Model& model;
+  const NativeRegistry& natives;
+  EngineOptions opt;
+  Recorder& rec;
+  std::ostream& out;
+  EngineStats stats;
+  double t = 0.0;
+
+  std::vector<Persistent> persistent;
+  std::vector<Watcher> watchers;
+  std::multimap<double, Job> timers;
+  std::set<Atom> zero_atoms;  // roots that caused the current point
+  std::deque<double> recent_points;
+  std::vector<lang::SourceRange> recent_guards;
+  long local_counter = 0;
+
+  // The point-phase expression pool: Var(i) is variable i, Var(n + i) its derivative.
+  solver::ExprPool point_pool;
+  std::map<std::vector<int>, std::unique_ptr<solver::PointSolver>> point_cache;
+
+  struct Mode {
+    std::unique_ptr<solver::ExprPool> pool;
+    std::unique_ptr<solver::IntervalSolver> ida;
+    std::vector<int> unknowns;  // model variable of each DAE unknown
+    std::vector<int> params;    // model variable of each parameter slot
+    std::vector<Atom> atoms;    // root function k is atom k
+    std::vector<solver::ExprId> residuals;
+  };
+  std::map<std::string, std::unique_ptr<Mode>> modes;
+
+  // Per-instant state.
+  std::vector<Equation> eqs;
+  std::vector<BoolTell> bools;
+  std::vector<Ask> asks;
+  std::vector<Call> calls;
+  std::vector<Job> prints;
+
+  Impl(Model& m, const NativeRegistry& n, EngineOptions o, Recorder& r, std::ostream& p)
+      : model(m), natives(n), opt(o), rec(r), out(p) {}
+
+  EvalContext ctx() { return EvalContext{model, &natives, t, false, &zero_atoms, nullptr}; }
+  size_t nvars() const { return model.vars.size(); }
+
+  // ------------------------------------------------------------------ expanding agents
+
+  void expand(const Job& job) {
+    const Node& n = *job.node;
+    switch (n.kind) {
+      case NodeKind::kTell:
+        tell(job);
+        break;
+      case NodeKind::kBlock:
+        for (const auto& item : n.items) {
+          if (lang::is_declaration(item->kind)) {
+            throw RunError(item->range,
+                           "not supported yet: declarations inside a block at run "
+                           "time (use 'new x in ...' for local variables)");
+          }
+          expand({item.get(), job.env, job.scope});
+        }
+        break;
+      case NodeKind::kIf:
+      case NodeKind::kUnless:
+        asks.push_back({&n, job.env, job.scope});
+        break;
+      case NodeKind::kAlways:
+        expand({n.body.get(), job.env, job.scope});
+        persistent.push_back({{n.body.get(), job.env, job.scope}, t});
+        break;
+      case NodeKind::kHence:
+        persistent.push_back({{n.body.get(), job.env, job.scope}, t});
+        break;
+      case NodeKind::kWhen:
+      case NodeKind::kEvery: {
+        Watcher w{n.kind == NodeKind::kWhen ? Watcher::kWhen : Watcher::kEvery,
+                  n.expr.get(),
+                  job.env,
+                  job.scope,
+                  n.body.get(),
+                  nullptr};
+        watchers.push_back(w);
+        break;
+      }
+      case NodeKind::kWatching: {
+        auto inner = std::make_shared<Scope>();
+        inner->parent = job.scope;
+        watchers.push_back({Watcher::kWatching, n.expr.get(), job.env, job.scope, nullptr, inner});
+        expand({n.body.get(), job.env, inner});
+        break;
+      }
+      case NodeKind::kWait: {
+        auto c = ctx();
+        double d = eval(*n.expr, *job.env, c);
+        if (!(d >= 0.0) || !std::isfinite(d)) {
+          throw RunError(n.expr->range, fmt::format("wait needs a finite delay >= 0, got {}", d));
+        }
+        if (d == 0.0) {
+          expand({n.body.get(), job.env, job.scope});
+        } else {
+          timers.emplace(t + d, Job{n.body.get(), job.env, job.scope});
+        }
+        break;
+      }
+      case NodeKind::kNew: {
+        auto env = std::make_shared<Env>();
+        env->self = job.env->self;
+        env->parent = job.env;
+        ++local_counter;
+        for (const auto& d : n.declarators) {
+          if (d.array_size) throw RunError(d.range, "not supported yet: arrays in 'new'");
+          Variable v;
+          v.path = fmt::format("{}#{}.{}", job.env->self ? job.env->self->path : "", local_counter,
+                               d.name);
+          v.local = true;
+          v.type = n.type.base == lang::BaseType::kBool  ? lang::TypeKind::kBool
+                   : n.type.base == lang::BaseType::kInt ? lang::TypeKind::kInt
+                                                         : lang::TypeKind::kReal;
+          v.has_derivative = true;  // a local keeps its value unless needed (like a state)
+          v.decl = d.range;
+          int id = model.add_var(std::move(v));
+          env->locals[d.name] = Binding::variable(id);
+          if (d.init) eqs.push_back({d.init.get(), env, d.init->range, id});
+        }
+        expand({n.body.get(), env, job.scope});
+        break;
+      }
+      case NodeKind::kForall: {
+        auto c = ctx();
+        double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
+        for (double i = lo; i <= hi; i += 1.0) {
+          auto env = std::make_shared<Env>();
+          env->self = job.env->self;
+          env->parent = job.env;
+          env->locals[n.name] = Binding::constant(i);
+          expand({n.body.get(), env, job.scope});
+        }
+        break;
+      }
+      default:
+        throw RunError(n.range, "internal error: a declaration in agent position");
+    }
+  }
+
+  void tell(const Job& job) {
+    const Expr& e = *job.node->expr;
+    if (e.kind == ExprKind::kCall) {
+      if (e.a->kind == ExprKind::kName && e.a->text == "print") {
+        prints.push_back(job);
+      } else {
+        calls.push_back({&e, job.env, job.scope});
+      }
+      return;
+    }
+    auto c = ctx();
+    if (is_equation(e, *job.env)) {
+      eqs.push_back({&e, job.env, job.node->range});
+      return;
+    }
+    if (is_bool(e, *job.env, c)) {
+      bool_tell(e, job.env, false);
+      return;
+    }
+    throw RunError(e.range,
+                   "not supported yet: constraints other than equations (such as "
+                   "inequalities) as tells");
+  }
+
+  // `a = b` between numbers (not bools) is an equation.
+  bool is_equation(const Expr& e, const Env& env) {
+    if (e.kind != ExprKind::kBinary || e.binary_op != BinaryOp::kEq) return false;
+    auto c = ctx();
+    return !is_bool(*e.a, env, c) && !is_bool(*e.b, env, c);
+  }
+
+  void bool_tell(const Expr& e, const EnvPtr& env, bool negate) {
+    auto c = ctx();
+    auto var_of = [&](const Expr& x) -> int {
+      Ref r = resolve(x, *env, c);
+      if (r.kind == Ref::kVar &&
+          model.vars[static_cast<size_t>(r.var)].type == lang::TypeKind::kBool) {
+        return r.var;
+      }
+      return -1;
+    };
+    if (int v = var_of(e); v >= 0) {
+      bools.push_back({v, nullptr, negate, env});
+      return;
+    }
+    if (e.kind == ExprKind::kUnary && e.unary_op == lang::UnaryOp::kNot) {
+      bool_tell(*e.a, env, !negate);
+      return;
+    }
+    if (e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kEq && !negate) {
+      if (int v = var_of(*e.a); v >= 0) {
+        bools.push_back({v, e.b.get(), false, env});
+        return;
+      }
+      if (int v = var_of(*e.b); v >= 0) {
+        bools.push_back({v, e.a.get(), false, env});
+        return;
+      }
+    }
+    if (e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kAnd && !negate) {
+      bool_tell(*e.a, env, false);
+      bool_tell(*e.b, env, false);
+      return;
+    }
+    throw RunError(e.range,
+                   "not supported yet: this boolean constraint (tell a bool variable, "
+                   "its negation, or 'b = condition')");
+  }
+
+  // ------------------------------------------------------------------ solving an instant
+
+  // Lowers into the point pool. At a point prev(x) is the left limit (a constant); within
+  // an interval (`interval` true) it is x itself.
+  solver::ExprId lower_point(const Expr& e, const Env& env, bool interval = false) {
+    auto c = ctx();
+    LowerContext lc{point_pool,
+                    c,
+                    [&](int v) { return point_pool.var(v); },
+                    [&](int v) { return point_pool.var(static_cast<int>(nvars()) + v); },
+                    [&](int v) {
+                      return interval
+                                 ? point_pool.var(v)
+                                 : point_pool.constant(model.vars[static_cast<size_t>(v)].left);
+                    },
+                    {}};
+    return lower(e, env, lc);
+  }
+
+  RunError structure_error(const std::string& what, const std::vector<int>& eq_idx,
+                           const std::vector<int>& var_slots) {
+    lang::SourceRange first =
+        eq_idx.empty() ? lang::SourceRange{} : eqs[static_cast<size_t>(eq_idx[0])].range;
+    std::string vars_text;
+    for (int s : var_slots) {
+      size_t n = nvars();
+      std::string name = static_cast<size_t>(s) >= n
+                             ? model.vars[static_cast<size_t>(s) - n].path + "'"
+                             : model.vars[static_cast<size_t>(s)].path;
+      vars_text += (vars_text.empty() ? "" : ", ") + name;
+    }
+    RunError err(first, fmt::format("{} at t = {}: {} equation{} for the variables {{{}}}", what, t,
+                                    eq_idx.size(), eq_idx.size() == 1 ? "" : "s", vars_text));
+    for (int k : eq_idx) {
+      err.notes.push_back({eqs[static_cast<size_t>(k)].range, "equation involved"});
+    }
+    return err;
+  }
+
+  // The variable an equation is written for: `x = ...` (or the initial value's variable).
+  int lhs_var(const Equation& q) {
+    if (q.init_var >= 0) return q.init_var;
+    auto c = ctx();
+    Ref r = resolve(*q.expr->a, *q.env, c);
+    return r.kind == Ref::kVar ? r.var : -1;
+  }
+
+  int first_fresh = 0;  // variables from this index on were made at this instant
+
+  // An under-determined part found while the instant is still growing: defaults may yet
+  // supply its equations, so it is an error only if it survives to quiescence.
+  std::optional<RunError> incomplete;
+
+  // Solves the real equations told at this instant. Continuous and discrete variables keep
+  // their left limit unless the equations need them (then they are reset). An
+  // under-determined part is set aside (see `incomplete`) and the rest is solved.
+  void solve_reals() {
+    incomplete.reset();
+    size_t n = nvars();
+    std::vector<solver::ExprId> res;
+    std::vector<int> eq_of;  // res index -> eqs index
+    std::vector<std::set<int>> mentions;
+    for (size_t k = 0; k < eqs.size(); ++k) {
+      const auto& q = eqs[k];
+      solver::ExprId r;
+      if (q.init_var >= 0) {
+        r = point_pool.sub(point_pool.var(q.init_var), lower_point(*q.expr, *q.env));
+      } else {
+        r = point_pool.sub(lower_point(*q.expr->a, *q.env), lower_point(*q.expr->b, *q.env));
+      }
+      res.push_back(r);
+      eq_of.push_back(static_cast<int>(k));
+      auto inc = solver::incidence(point_pool, r);
+      mentions.emplace_back(inc.vars.begin(), inc.vars.end());
+    }
+    std::set<int> unknown;
+    std::set<int> fixed_candidates;
+    for (const auto& m : mentions) {
+      for (int s : m) {
+        if (static_cast<size_t>(s) >= n) {
+          unknown.insert(s);  // a derivative
+          continue;
+        }
+        const Variable& v = model.vars[static_cast<size_t>(s)];
+        if (v.type == lang::TypeKind::kBool) continue;  // bools are set by bool tells
+        if (v.discrete || v.has_derivative) {
+          fixed_candidates.insert(s);
+        } else {
+          unknown.insert(s);
+        }
+      }
+    }
+    auto to_eqs = [&](const std::vector<int>& local) {
+      std::vector<int> v;
+      for (int k : local) v.push_back(eq_of[static_cast<size_t>(k)]);
+      return v;
+    };
+    for (int round = 0; round < 10000; ++round) {
+      if (res.empty()) return;
+      std::vector<int> unk(unknown.begin(), unknown.end());
+      std::vector<int> key;
+      for (auto r : res) key.push_back(r.index);
+      key.push_back(-1);
+      key.insert(key.end(), unk.begin(), unk.end());
+      auto it = point_cache.find(key);
+      if (it == point_cache.end()) {
+        try {
+          auto ps = std::make_unique<solver::PointSolver>(point_pool, res, unk);
+          it = point_cache.emplace(key, std::move(ps)).first;
+        } catch (const solver::StructureError& se) {
+          const auto& sr = se.result();
+          if (!sr.overdetermined_equations.empty()) {
+            // Free one held variable per surplus equation: a variable made at this instant
+            // first, else the one the equation is written for (`v = -e * prev(v)`), else
+            // the first it mentions.
+            std::set<int> add;
+            for (int k : sr.overdetermined_equations) {
+              std::vector<int> cand;
+              for (int s : mentions[static_cast<size_t>(k)]) {
+                if (fixed_candidates.count(s) && !unknown.count(s) && !add.count(s))
+                  cand.push_back(s);
+              }
+              if (cand.empty()) continue;
+              int pick = -1;
+              for (int s : cand) {
+                if (s >= first_fresh) pick = s;
+              }
+              if (pick < 0) {
+                int lhs = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
+                if (std::find(cand.begin(), cand.end(), lhs) != cand.end()) pick = lhs;
+              }
+              if (pick < 0) pick = cand.front();
+              add.insert(pick);
+            }
+            if (!add.empty()) {
+              unknown.insert(add.begin(), add.end());
+              continue;
+            }
+            std::vector<int> slots;
+            for (int p : sr.overdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
+            throw structure_error("over-determined system", to_eqs(sr.overdetermined_equations),
+                                  slots);
+          }
+          std::vector<int> slots;
+          for (int p : sr.underdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
+          if (!incomplete) {
+            incomplete = structure_error("under-determined system",
+                                         to_eqs(sr.underdetermined_equations), slots);
+          }
+          // Solve the rest without the under-determined part.
+          std::set<int> drop(sr.underdetermined_equations.begin(),
+                             sr.underdetermined_equations.end());
+          for (int s : slots) unknown.erase(s);
+          std::vector<solver::ExprId> res2;
+          std::vector<int> eq2;
+          std::vector<std::set<int>> men2;
+          for (size_t k = 0; k < res.size(); ++k) {
+            if (drop.count(static_cast<int>(k))) continue;
+            res2.push_back(res[k]);
+            eq2.push_back(eq_of[k]);
+            men2.push_back(mentions[k]);
+          }
+          res = std::move(res2);
+          eq_of = std::move(eq2);
+          mentions = std::move(men2);
+          continue;
+        }
+      }
+      std::vector<double> y(2 * n);
+      for (size_t i = 0; i < n; ++i) {
+        y[i] = model.vars[i].value;
+        y[n + i] = model.vars[i].deriv;
+      }
+      auto result = it->second->solve(y.data(), nullptr, nullptr, t);
+      if (!result.ok()) {
+        auto where_eqs = to_eqs(result.equations);
+        RunError err(
+            where_eqs.empty() ? lang::SourceRange{} : eqs[static_cast<size_t>(where_eqs[0])].range,
+            fmt::format("the point solve failed at t = {}: {}", t, result.newton.message()));
+        for (int k : where_eqs)
+          err.notes.push_back({eqs[static_cast<size_t>(k)].range, "in this equation"});
+        throw err;
+      }
+      for (int s : unk) {
+        double v = y[static_cast<size_t>(s)];
+        if (static_cast<size_t>(s) >= n) {
+          model.vars[static_cast<size_t>(s) - n].deriv = v;
+        } else {
+          model.vars[static_cast<size_t>(s)].value = v;
+        }
+      }
+      return;
+    }
+  }
+
+  // Real solve and bool tells, to a fixed point (a bool may depend on a real and back).
+  void solve_instant() {
+    for (int iter = 0; iter < 50; ++iter) {
+      solve_reals();
+      std::vector<double> next(nvars(), -1.0);
+      for (const auto& b : bools) {
+        double v = 1.0;
+        if (b.value) {
+          auto c = ctx();
+          v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
+        }
+        if (b.negate) v = 1.0 - v;
+        next[static_cast<size_t>(b.var)] = v;
+      }
+      bool changed = false;
+      for (size_t i = 0; i < nvars(); ++i) {
+        Variable& v = model.vars[i];
+        if (v.type != lang::TypeKind::kBool) continue;
+        // Closed world: a plain bool that nothing tells is false; a discrete one keeps.
+        double want = next[i] >= 0 ? next[i] : (v.discrete ? v.left : 0.0);
+        if (want != v.value) {
+          v.value = want;
+          changed = true;
+        }
+      }
+      if (!changed) return;
+    }
+    throw RunError({}, fmt::format("at t = {}: boolean variables keep changing while the instant "
+                                   "is solved (a bool defined through its own negation?)",
+                                   t));
+  }
+
+  // ------------------------------------------------------------------ point phase
+
+  void fire_call(Call& call) {
+    const Expr& e = *call.expr;
+    auto c = ctx();
+    Ref m = resolve(*e.a, *call.env, c);
+    if (m.kind != Ref::kMethod) {
+      throw RunError(e.a->range, "only a method can be called as an agent");
+    }
+    const Node& method = *m.binding->node;
+    auto env = std::make_shared<Env>();
+    env->self = m.object;
+    for (size_t i = 0; i < method.params.size(); ++i) {
+      const lang::Param& p = method.params[i];
+      const Expr* arg = nullptr;
+      size_t positional = 0;
+      for (const auto& a : e.args) {
+        if (a.name.empty()) {
+          if (positional++ == i) arg = a.value.get();
+        } else if (a.name == p.name) {
+          arg = a.value.get();
+        }
+      }
+      double v = arg ? eval(*arg, *call.env, c) : eval(*p.default_value, *env, c);
+      env->locals[p.name] = Binding::constant(v);
+    }
+    expand({method.block.get(), env, call.scope});
+  }
+
+  void do_print(const Job& job) {
+    const Expr& e = *job.node->expr;
+    std::string line;
+    auto c = ctx();
+    for (size_t i = 0; i < e.args.size(); ++i) {
+      const Expr& a = *e.args[i].value;
+      if (i > 0) line += " ";
+      if (a.kind == ExprKind::kString) {
+        line += a.text;
+      } else {
+        double v = eval(a, *job.env, c);
+        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false") : fmt::format("{}", v);
+      }
+    }
+    out << line << "\n";
+  }
+
+  // One instant: runs `due` plus the persistent agents, to a fixed point.
+  void point_phase(std::vector<Job> due, const std::string& cause,
+                   const std::vector<Equation>& extra = {}) {
+    ++stats.point_phases;
+    check_zeno();
+    for (auto& v : model.vars) v.left = v.value;
+    first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
+    rec.row(t, model, true);
+    eqs.clear();
+    bools.clear();
+    asks.clear();
+    calls.clear();
+    prints.clear();
+    for (const auto& q : extra) {
+      if (model.vars[static_cast<size_t>(q.init_var)].type == lang::TypeKind::kBool) {
+        bools.push_back({q.init_var, q.expr, false, q.env});
+      } else {
+        eqs.push_back(q);
+      }
+    }
+    for (auto& p : persistent) {
+      if (p.since < t && alive(p.job.scope)) due.push_back(p.job);
+    }
+    std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
+    for (const auto& j : due) {
+      if (alive(j.scope)) expand(j);
+    }
+    for (auto& w : watchers) w.fired_now = false;
+    for (int guard = 0;; ++guard) {
+      if (guard > 100000)
+        throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
+      solve_instant();
+      bool progress = false;
+      for (size_t i = 0; i < calls.size(); ++i) {
+        if (calls[i].done) continue;
+        calls[i].done = true;
+        Call copy = calls[i];
+        fire_call(copy);
+        progress = true;
+      }
+      for (size_t i = 0; i < asks.size(); ++i) {
+        if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
+          continue;
+        auto c = ctx();
+        if (eval_bool(*asks[i].node->expr, *asks[i].env, c)) {
+          asks[i].fired = true;
+          recent_guards.push_back(asks[i].node->expr->range);
+          Ask copy = asks[i];
+          expand({copy.node->body.get(), copy.env, copy.scope});
+          progress = true;
+        }
+      }
+      for (size_t i = 0; i < watchers.size(); ++i) {
+        Watcher& w = watchers[i];
+        if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
+        auto c = ctx();
+        bool now = eval_bool(*w.cond, *w.env, c);
+        if (now && (w.kind == Watcher::kWhen || !w.last)) {
+          w.fired_now = true;
+          if (w.kind == Watcher::kWhen) w.done = true;
+          recent_guards.push_back(w.cond->range);
+          Job body{w.body, w.env, w.scope};
+          expand(body);
+          progress = true;
+        }
+      }
+      if (progress) continue;
+      for (size_t i = 0; i < asks.size(); ++i) {
+        Ask& a = asks[i];
+        bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
+        if (!has_default || a.fired || a.default_fired) continue;
+        auto c = ctx();
+        if (!eval_bool(*a.node->expr, *a.env, c)) {
+          a.default_fired = true;
+          const Node* body =
+              a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
+          Ask copy = a;
+          expand({body, copy.env, copy.scope});
+          progress = true;
+          break;  // one default at a time, then back to the asks
+        }
+      }
+      if (!progress) break;
+    }
+    if (incomplete) throw *incomplete;
+    for (const auto& a : asks) {
+      auto c = ctx();
+      if (a.default_fired && eval_bool(*a.node->expr, *a.env, c)) {
+        throw RunError(a.node->expr->range,
+                       fmt::format("paradox at t = {}: the default of this condition fired because "
+                                   "it did not hold, and then it held",
+                                   t));
+      }
+    }
+    for (const auto& p : prints) do_print(p);
+    for (auto& w : watchers) {
+      if (!alive(w.scope) || w.done) continue;
+      auto c = ctx();
+      bool now = eval_bool(*w.cond, *w.env, c);
+      if (w.kind == Watcher::kWatching && now) {
+        w.target->aborted = true;
+        w.done = true;
+      }
+      if (w.kind == Watcher::kEvery) w.last = now;
+    }
+    std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
+    zero_atoms.clear();
+    std::vector<int> changed;
+    for (size_t i = 0; i < nvars(); ++i) {
+      if (!model.vars[i].local && model.vars[i].value != model.vars[i].left) {
+        changed.push_back(static_cast<int>(i));
+      }
+    }
+    rec.event(t, cause, changed, model);
+    rec.row(t, model, false);
+  }
+
+  void check_zeno() {
+    recent_points.push_back(t);
+    if (static_cast<int>(recent_points.size()) > opt.zeno_points) {
+      double span = t - recent_points.front();
+      recent_points.pop_front();
+      if (span <= opt.zeno_window) {
+        std::set<std::string> guards;
+        for (const auto& r : recent_guards) guards.insert(where(r));
+        std::string list;
+        for (const auto& g : guards) list += (list.empty() ? "" : ", ") + g;
+        RunError err(
+            recent_guards.empty() ? lang::SourceRange{} : recent_guards.back(),
+            fmt::format("Zeno behaviour: {} point phases within {} s at t = {} (time "
+                        "does not advance); guards that kept firing: {}",
+                        opt.zeno_points, opt.zeno_window, t, list.empty() ? "none" : list));
+        throw err;
+      }
+    }
+    if (recent_guards.size() > 64)
+      recent_guards.erase(recent_guards.begin(), recent_guards.begin() + 32);
+  }
+
+  // ------------------------------------------------------------------ interval phase
+
+  struct ModeParts {
+    std::vector<Equation> eqs;
+    std::vector<Atom> atoms;
+    std::vector<std::pair<const Expr*, EnvPtr>> bool_tells;
+  };
+
+  double slope(const Expr& cmp, const Env& env) {
+    // dg/dt for g = a - b along the current trajectory, by a forward extrapolation.
+    auto c = ctx();
+    double g0 = eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
+    double h = 1e-7 * (1.0 + std::abs(t));
+    std::vector<double> saved(nvars());
+    for (size_t i = 0; i < nvars(); ++i) {
+      saved[i] = model.vars[i].value;
+      model.vars[i].value += h * model.vars[i].deriv;
+    }
+    auto c2 = ctx();
+    c2.t = t + h;
+    double g1 = eval(*cmp.a, env, c2) - eval(*cmp.b, env, c2);
+    for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
+    return (g1 - g0) / h;
+  }
+
+  bool guard_right(const Expr& g, const Env& env) {
+    std::function<double(const Expr&, const Env&)> fn = [&](const Expr& e, const Env& en) {
+      return slope(e, en);
+    };
+    EvalContext c{model, &natives, t, false, nullptr, &fn};
+    return eval_bool(g, env, c);
+  }
+
+  void collect(const Job& job, ModeParts& parts) {
+    const Node& n = *job.node;
+    auto atoms_of = [&](const Expr& g) {
+      for_each_atom(g, [&](const Expr& a) { parts.atoms.push_back({&a, job.env.get()}); });
+    };
+    switch (n.kind) {
+      case NodeKind::kTell: {
+        const Expr& e = *n.expr;
+        if (e.kind == ExprKind::kCall) return;  // methods and print act at points only
+        if (is_equation(e, *job.env)) {
+          parts.eqs.push_back({&e, job.env, n.range});
+          return;
+        }
+        // A bool relation: its value is set for the interval; its atoms may end it.
+        atoms_of(e);
+        parts.bool_tells.push_back({&e, job.env});
+        return;
+      }
+      case NodeKind::kBlock:
+        for (const auto& i : n.items) collect({i.get(), job.env, job.scope}, parts);
+        return;
+      case NodeKind::kIf:
+      case NodeKind::kUnless: {
+        atoms_of(*n.expr);
+        bool holds = guard_right(*n.expr, *job.env);
+        if (n.kind == NodeKind::kIf) {
+          if (holds) {
+            collect({n.body.get(), job.env, job.scope}, parts);
+          } else if (n.else_body) {
+            collect({n.else_body.get(), job.env, job.scope}, parts);
+          }
+        } else if (!holds) {
+          collect({n.body.get(), job.env, job.scope}, parts);
+        }
+        return;
+      }
+      case NodeKind::kAlways:
+      case NodeKind::kHence:
+        collect({n.body.get(), job.env, job.scope}, parts);
+        return;
+      case NodeKind::kWhen:
+      case NodeKind::kEvery:
+      case NodeKind::kWatching:
+        atoms_of(*n.expr);
+        return;
+      case NodeKind::kForall: {
+        auto c = ctx();
+        double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
+        for (double i = lo; i <= hi; i += 1.0) {
+          auto env = std::make_shared<Env>();
+          env->self = job.env->self;
+          env->parent = job.env;
+          env->locals[n.name] = Binding::constant(i);
+          collect({n.body.get(), env, job.scope}, parts);
+        }
+        return;
+      }
+      default:
+        return;  // wait and new act at points only
+    }
+  }
+
+  Mode& mode_for(ModeParts& parts) {
+    // Lower into a scratch pool first to find the unknowns and a key for the cache.
+    size_t n = nvars();
+    std::set<int> mentioned;
+    std::vector<solver::ExprId> scratch;
+    for (const auto& q : parts.eqs) {
+      auto r = point_pool.sub(lower_point(*q.expr->a, *q.env, true),
+                              lower_point(*q.expr->b, *q.env, true));
+      scratch.push_back(r);
+      for (int s : solver::incidence(point_pool, r).vars) {
+        mentioned.insert(static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s);
+      }
+    }
+    std::vector<int> unknowns, params;
+    for (int v : mentioned) {
+      const Variable& var = model.vars[static_cast<size_t>(v)];
+      if (var.discrete || var.type == lang::TypeKind::kBool) continue;
+      unknowns.push_back(v);
+    }
+    std::string key;
+    for (auto r : scratch) key += fmt::format("{},", r.index);
+    key += "|";
+    for (int v : unknowns) key += fmt::format("{},", v);
+    key += "|";
+    for (const auto& a : parts.atoms) {
+      auto g = point_pool.sub(lower_point(*a.first->a, *a.second, true),
+                              lower_point(*a.first->b, *a.second, true));
+      key += fmt::format("{},", g.index);
+    }
+    auto it = modes.find(key);
+    if (it != modes.end()) {
+      it->second->atoms = parts.atoms;
+      return *it->second;
+    }
+    ++stats.modes_compiled;
+    auto mode = std::make_unique<Mode>();
+    mode->pool = std::make_unique<solver::ExprPool>();
+    mode->unknowns = unknowns;
+    mode->atoms = parts.atoms;
+    std::map<int, int> slot;
+    for (size_t k = 0; k < unknowns.size(); ++k) slot[unknowns[k]] = static_cast<int>(k);
+    std::map<int, int> pslot;
+    auto& pool = *mode->pool;
+    auto value = [&](int v) {
+      auto s = slot.find(v);
+      if (s != slot.end()) return pool.var(s->second);
+      auto p = pslot.find(v);
+      if (p == pslot.end()) {
+        p = pslot.emplace(v, static_cast<int>(mode->params.size())).first;
+        mode->params.push_back(v);
+      }
+      return pool.param(p->second);
+    };
+    auto c = ctx();
+    LowerContext lc{pool,
+                    c,
+                    value,
+                    [&](int v) {
+                      auto s = slot.find(v);
+                      if (s == slot.end()) return pool.zero();  // a held variable
+                      return pool.der(s->second);
+                    },
+                    value,
+                    {}};
+    solver::DaeSystem sys;
+    for (const auto& q : parts.eqs) {
+      sys.residuals.push_back(
+          pool.sub(lower(*q.expr->a, *q.env, lc), lower(*q.expr->b, *q.env, lc)));
+    }
+    for (const auto& a : parts.atoms) {
+      sys.roots.push_back(
+          pool.sub(lower(*a.first->a, *a.second, lc), lower(*a.first->b, *a.second, lc)));
+    }
+    if (unknowns.empty()) {
+      // Nothing to integrate: a clock variable carries IDA (and the roots) to the next event.
+      mode->unknowns.push_back(-1);
+      sys.residuals.push_back(pool.sub(pool.der(0), pool.one()));
+    }
+    if (sys.residuals.size() != mode->unknowns.size()) {
+      std::vector<std::vector<int>> inc;
+      for (auto r : sys.residuals) {
+        auto i = solver::incidence(pool, r);
+        std::vector<int> u = i.vars;
+        u.insert(u.end(), i.ders.begin(), i.ders.end());
+        inc.push_back(u);
+      }
+      auto sr = solver::analyze_structure(static_cast<int>(mode->unknowns.size()), inc);
+      std::vector<int> eq_idx = sys.residuals.size() > mode->unknowns.size()
+                                    ? sr.overdetermined_equations
+                                    : sr.underdetermined_equations;
+      std::vector<int> var_idx = sys.residuals.size() > mode->unknowns.size()
+                                     ? sr.overdetermined_variables
+                                     : sr.underdetermined_variables;
+      std::string names;
+      for (int k : var_idx)
+        names += (names.empty() ? "" : ", ") +
+                 model.vars[static_cast<size_t>(mode->unknowns[static_cast<size_t>(k)])].path;
+      RunError err(parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range,
+                   fmt::format("{} system in the interval from t = {}: {} equations for {} "
+                               "unknowns (variables {{{}}})",
+                               sys.residuals.size() > mode->unknowns.size() ? "over-determined"
+                                                                            : "under-determined",
+                               t, sys.residuals.size(), mode->unknowns.size(), names));
+      for (int k : eq_idx) {
+        if (static_cast<size_t>(k) < parts.eqs.size())
+          err.notes.push_back({parts.eqs[static_cast<size_t>(k)].range, "equation involved"});
+      }
+      throw err;
+    }
+    mode->residuals = sys.residuals;
+    solver::IdaOptions io;
+    io.rtol = opt.rtol;
+    io.atol = {opt.atol};
+    mode->ida = std::make_unique<solver::IntervalSolver>(pool, sys, io, mode->params.size());
+    return *modes.emplace(key, std::move(mode)).first->second;
+  }
+
+  double next_output(double from) const {
+    double k = std::floor(from / opt.dt + 1e-9) + 1.0;
+    return k * opt.dt;
+  }
+
+  // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
+  std::set<Atom> interval_phase(double stop) {
+    ++stats.intervals;
+    for (auto& v : model.vars) v.left = v.value;
+    // Closed world within the interval too: a plain bool holds only while an active
+    // agent tells it. Collect, set the bools, and collect again until they settle.
+    ModeParts parts;
+    for (int pass = 0;; ++pass) {
+      parts = ModeParts{};
+      for (const auto& p : persistent) {
+        if (alive(p.job.scope)) collect(p.job, parts);
+      }
+      bools.clear();
+      for (const auto& [e, env] : parts.bool_tells) bool_tell(*e, env, false);
+      std::vector<double> next(nvars(), -1.0);
+      for (const auto& b : bools) {
+        double v = 1.0;
+        if (b.value) {
+          auto c = ctx();
+          v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
+        }
+        next[static_cast<size_t>(b.var)] = b.negate ? 1.0 - v : v;
+      }
+      bool changed = false;
+      for (size_t i = 0; i < nvars(); ++i) {
+        Variable& v = model.vars[i];
+        if (v.type != lang::TypeKind::kBool || v.discrete) continue;
+        double want = next[i] >= 0 ? next[i] : 0.0;
+        if (want != v.value) {
+          v.value = want;
+          v.left = want;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+      if (pass > 20)
+        throw RunError(
+            {}, fmt::format(
+                    "at t = {}: boolean variables do not settle at the start of the interval", t));
+    }
+    for (const auto& w : watchers) {
+      if (alive(w.scope) && !w.done) {
+        for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
+      }
+    }
+    zero_atoms.clear();
+    Mode& mode = mode_for(parts);
+    std::vector<double> p(mode.params.size()), y(mode.unknowns.size()), yp(mode.unknowns.size());
+    for (size_t k = 0; k < mode.params.size(); ++k)
+      p[k] = model.vars[static_cast<size_t>(mode.params[k])].value;
+    for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+      int v = mode.unknowns[k];
+      y[k] = v < 0 ? t : model.vars[static_cast<size_t>(v)].value;
+      yp[k] = v < 0 ? 1.0 : model.vars[static_cast<size_t>(v)].deriv;
+    }
+    auto& ida = *mode.ida;
+    ida.set_params(p);
+    auto copy_back = [&]() {
+      auto yy = ida.y();
+      auto yyp = ida.yp();
+      for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+        int v = mode.unknowns[k];
+        if (v < 0) continue;
+        model.vars[static_cast<size_t>(v)].value = yy[k];
+        model.vars[static_cast<size_t>(v)].deriv = yyp[k];
+      }
+    };
+    ida.init(t, y, yp);
+    // The interval's mode can differ from the point's (a plain bool no longer told, a guard
+    // judged on the right limit): then (y, y') is not consistent and IDA must repair it.
+    {
+      double worst = 0.0;
+      solver::EvalPoint at{y.data(), yp.data(), p.data(), t};
+      for (auto r : mode.residuals)
+        worst = std::max(worst, std::abs(solver::evaluate(*mode.pool, r, at)));
+      if (!(worst <= 1e-9)) {
+        ida.calc_ic(std::min(stop, t + opt.dt));
+        copy_back();
+      }
+    }
+    ida.set_stop_time(stop);
+
+    // An atom that starts on its boundary (a guard that just fired, e.g. y = 0 after a
+    // bounce) may sit a rounding error on the wrong side of it; its first root right after
+    // the start is the value catching up with its right limit, not a change of the guard.
+    const double t0 = t;
+    std::vector<bool> on_boundary(mode.atoms.size(), false);
+    for (size_t k = 0; k < mode.atoms.size(); ++k) {
+      auto c = ctx();
+      const Expr& a = *mode.atoms[k].first;
+      double lhs = eval(*a.a, *mode.atoms[k].second, c), rhs = eval(*a.b, *mode.atoms[k].second, c);
+      on_boundary[k] = std::abs(lhs - rhs) <= 1e-10 * (1.0 + std::abs(lhs) + std::abs(rhs));
+    }
+    std::set<Atom> fired;
+    try {
+      while (true) {
+        double tout = std::min(next_output(t), stop);
+        auto r = ida.advance(tout);
+        copy_back();
+        t = ida.t();
+        if (r.outcome == solver::StepOutcome::kRoot) {
+          bool real = false;
+          for (size_t k = 0; k < r.roots.size(); ++k) {
+            if (r.roots[k] == 0) continue;
+            if (on_boundary[k] && t - t0 <= 1e-9 * (1.0 + std::abs(t0))) {
+              on_boundary[k] = false;
+              continue;
+            }
+            fired.insert(mode.atoms[k]);
+            real = true;
+          }
+          if (!real) continue;
+          break;
+        }
+        if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
+          t = stop;
+          break;
+        }
+        rec.row(t, model, false);
+      }
+    } catch (const solver::IdaError& e) {
+      auto s = ida.stats();
+      stats.ida_steps += s.steps;
+      stats.residual_evals += s.residual_evals;
+      std::string names;
+      for (int v : mode.unknowns) {
+        if (v >= 0) names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
+      }
+      RunError err(parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range,
+                   fmt::format("the interval solve failed at t = {} ({}; unknowns {{{}}})",
+                               e.time(), e.what(), names));
+      for (const auto& q : parts.eqs) err.notes.push_back({q.range, "equation of this mode"});
+      throw err;
+    }
+    auto s = ida.stats();
+    stats.ida_steps += s.steps;
+    stats.residual_evals += s.residual_evals;
+    return fired;
+  }
+
+  // ------------------------------------------------------------------ the run
+
+  void run() {
+    rec.begin(model);
+    std::vector<Job> due;
+    // Initial values are equations of the creation instant only.
+    std::vector<Equation> initial_eqs;
+    for (const auto& init : model.inits) {
+      initial_eqs.push_back({init.value, init.env, init.range, init.var});
+    }
+    for (const auto& task : model.initial) due.push_back({task.node, task.env, nullptr});
+    point_phase(due, "start", initial_eqs);
+    while (t < opt.t_end) {
+      double stop = opt.t_end;
+      if (!timers.empty()) stop = std::min(stop, timers.begin()->first);
+      std::set<Atom> fired;
+      if (stop > t) fired = interval_phase(stop);
+      std::vector<Job> now;
+      std::string cause;
+      if (!fired.empty()) {
+        zero_atoms = fired;
+        cause = "root of ";
+        for (const auto& a : fired) cause += where(a.first->range) + " ";
+      } else if (t >= opt.t_end) {
+        rec.row(t, model, false);
+        break;
+      } else {
+        cause = "wait";
+      }
+      while (!timers.empty() && timers.begin()->first <= t) {
+        now.push_back(timers.begin()->second);
+        timers.erase(timers.begin());
+      }
+      point_phase(now, cause);
+    }
+    rec.end();
+  }
+};
+
+Engine::Engine(Model& model, const NativeRegistry& natives, EngineOptions options,
+               Recorder& recorder, std::ostream& print_out)
+    : impl_(std::make_unique<Impl>(model, natives, options, recorder, print_out)) {}
+Engine::~Engine() = default;
+void Engine::run() { impl_->run(); }
+const EngineStats& Engine::stats() const { return impl_->stats; }
+double Engine::time() const { return impl_->t; }
+
+}  // namespace hcc::runtime

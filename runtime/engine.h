@@ -1,0 +1,72 @@
+// The scheduler: alternating point phases and interval phases (docs/semantics.md).
+//
+// A point phase runs the agents due at an instant (initial ones, expired waits, fired
+// watchers, the bodies of always/hence), solves the told equations (BLT order, Newton on
+// coupled blocks; continuous and discrete variables keep their left limit unless the
+// instant's equations need them), and fires asks and defaults until a fixed point. An
+// interval phase takes the equations under always/hence whose guards hold on the right
+// limit, integrates them with IDA, and stops at the first root of a guard, at a wait's
+// exact time (a stop time), or at the end. Each mode's DAE is compiled once and cached by
+// the text of its equations. Everything computed is passed to the Recorder as it comes,
+// so a failed run keeps its output up to the failure.
+#pragma once
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "runtime/model.h"
+#include "runtime/native_registry.h"
+
+namespace hcc::runtime {
+
+/// Receives the run's output (CSV rows, events) as it is computed.
+class Recorder {
+ public:
+  virtual ~Recorder() = default;
+  /// Called once before the first row, with every recordable variable.
+  virtual void begin(const Model& model) = 0;
+  /// A row at time t. `left_limit` marks the first of the two rows at a point phase.
+  virtual void row(double t, const Model& model, bool left_limit) = 0;
+  /// A point phase: what caused it and which variables changed.
+  virtual void event(double t, const std::string& cause, const std::vector<int>& changed,
+                     const Model& model) = 0;
+  virtual void end() {}
+};
+
+struct EngineOptions {
+  double t_end = 10.0;
+  double dt = 0.1;  // output step (dense output)
+  double rtol = 1e-6;
+  double atol = 1e-8;
+  /// Zeno guard: this many point phases within `zeno_window` seconds stop the run.
+  int zeno_points = 1000;
+  double zeno_window = 1e-6;
+};
+
+struct EngineStats {
+  long point_phases = 0;
+  long intervals = 0;
+  long modes_compiled = 0;
+  long ida_steps = 0;
+  long residual_evals = 0;
+};
+
+class Engine {
+ public:
+  Engine(Model& model, const NativeRegistry& natives, EngineOptions options, Recorder& recorder,
+         std::ostream& print_out);
+  ~Engine();
+  /// Runs from t = 0 to options.t_end. Throws RunError (with a location when it has one).
+  void run();
+  const EngineStats& stats() const;
+  /// The simulation time reached (the failure time after a RunError).
+  double time() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hcc::runtime

@@ -1,0 +1,74 @@
+// Expressions at run time: direct evaluation (constants, guards at points, arguments)
+// and lowering to the solver's expression graph (equations and root functions).
+//
+// Two paths on purpose: guards at a point phase and parameter values are evaluated once
+// per instant, so walking the AST there is cheap and keeps the error locations; anything
+// evaluated inside an interval (residuals, Jacobians, roots) is lowered once per mode into
+// solver::ExprPool and compiled to tapes, so the hot loops never see the AST.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "runtime/model.h"
+#include "runtime/native_registry.h"
+#include "solver/expr.h"
+
+namespace hcc::runtime {
+
+/// What a reference expression (x, a.b, w[i]) names.
+struct Ref {
+  enum Kind { kNone, kVar, kConst, kObject, kVarArray, kObjArray, kMethod, kFunction, kTime };
+  Kind kind = kNone;
+  int var = -1;
+  double value = 0.0;
+  Instance* object = nullptr;
+  const Binding* binding = nullptr;
+};
+
+/// An atom of a guard (a comparison) in one environment: the identity of a root function.
+using Atom = std::pair<const lang::Expr*, const Env*>;
+
+struct EvalContext {
+  const Model& model;
+  const NativeRegistry* natives = nullptr;
+  double t = 0.0;
+  bool constant_only = false;  // parameters and array sizes: no variables allowed
+  /// Comparisons whose root just fired: they hold with equality (their g is exactly 0).
+  const std::set<Atom>* zero_atoms = nullptr;
+  /// When set, a comparison exactly on its boundary is judged by the sign this returns
+  /// (dg/dt along the trajectory): guards are judged on the right limit.
+  const std::function<double(const lang::Expr&, const Env&)>* right_slope = nullptr;
+};
+
+Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
+double eval(const lang::Expr& e, const Env& env, EvalContext& ctx);
+bool eval_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// True when `e` has type bool (a comparison, a logical operator, a bool variable...).
+bool is_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
+
+/// How model variables appear in lowered expressions.
+struct LowerContext {
+  solver::ExprPool& pool;
+  EvalContext& eval;
+  std::function<solver::ExprId(int var)> value;  // x
+  std::function<solver::ExprId(int var)> deriv;  // x'
+  std::function<solver::ExprId(int var)> prev;   // prev(x)
+  /// Parameters of the functions being inlined, innermost last.
+  struct Subst {
+    const Env* env;
+    std::map<std::string, solver::ExprId> names;
+  };
+  std::vector<Subst> subst;
+};
+
+solver::ExprId lower(const lang::Expr& e, const Env& env, LowerContext& ctx);
+
+/// Calls `f` for each comparison atom of a bool guard (the candidates for root functions).
+void for_each_atom(const lang::Expr& e, const std::function<void(const lang::Expr&)>& f);
+
+}  // namespace hcc::runtime

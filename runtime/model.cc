@@ -1,0 +1,274 @@
+#include "runtime/model.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <set>
+
+#include "runtime/evaluator.h"
+
+namespace hcc::runtime {
+
+const Binding* Model::lookup(const Env& env, const std::string& name) const {
+  for (const Env* e = &env; e != nullptr; e = e->parent.get()) {
+    auto it = e->locals.find(name);
+    if (it != e->locals.end()) return &it->second;
+  }
+  if (env.self != nullptr) {
+    auto it = env.self->members.find(name);
+    if (it != env.self->members.end()) return &it->second;
+  }
+  if (root != nullptr && env.self != root) {
+    auto it = root->members.find(name);
+    if (it != root->members.end()) return &it->second;
+  }
+  return nullptr;
+}
+
+int Model::add_var(Variable v) {
+  vars.push_back(std::move(v));
+  return static_cast<int>(vars.size()) - 1;
+}
+
+namespace {
+
+std::string join(const std::string& prefix, const std::string& name) {
+  return prefix.empty() ? name : prefix + "." + name;
+}
+
+class Instantiator {
+ public:
+  Instantiator(Model& m, const lang::CheckResult& c, const std::map<std::string, double>& o)
+      : model_(m), checked_(c), overrides_(o) {}
+
+  void run(const lang::Compilation& comp) {
+    mark_derivatives(comp);
+    auto root = std::make_unique<Instance>();
+    model_.root = root.get();
+    model_.instances.push_back(std::move(root));
+    auto env = std::make_shared<Env>();
+    env->self = model_.root;
+    model_.root_env = env;
+    for (const auto& prog : comp.programs) {
+      for (const auto& item : prog.items) {
+        if (item->kind == lang::NodeKind::kClass || item->kind == lang::NodeKind::kImport) continue;
+        member(*model_.root, *item, env);
+      }
+    }
+    for (const auto& [path, value] : overrides_) {
+      if (used_overrides_.count(path) == 0) {
+        std::vector<std::string> names(params_seen_.begin(), params_seen_.end());
+        std::string hint = lang::closest_name(path, names);
+        throw ModelError({}, hint.empty()
+                                 ? fmt::format("--param {}: no such parameter", path)
+                                 : fmt::format("--param {}: no such parameter; did you mean "
+                                               "'{}'?",
+                                               path, hint));
+      }
+    }
+  }
+
+ private:
+  // Variables that appear differentiated anywhere are states (a static property).
+  void mark_derivatives(const lang::Compilation& comp) {
+    std::function<void(const lang::Expr&)> ex = [&](const lang::Expr& e) {
+      if (e.kind == lang::ExprKind::kDerivative) {
+        const lang::Expr* x = e.a.get();
+        while (x->kind == lang::ExprKind::kIndex) x = x->a.get();
+        derived_names_.insert(
+            x->kind == lang::ExprKind::kMember || x->kind == lang::ExprKind::kName ? x->text : "");
+      }
+      for (const auto* c : {e.a.get(), e.b.get(), e.c.get()}) {
+        if (c) ex(*c);
+      }
+      for (const auto& a : e.args) ex(*a.value);
+    };
+    std::function<void(const lang::Node&)> nd = [&](const lang::Node& n) {
+      if (n.expr) ex(*n.expr);
+      if (n.expr2) ex(*n.expr2);
+      for (const auto& i : n.items) nd(*i);
+      if (n.body) nd(*n.body);
+      if (n.else_body) nd(*n.else_body);
+      if (n.block) nd(*n.block);
+    };
+    for (const auto& prog : comp.programs) {
+      for (const auto& item : prog.items) nd(*item);
+    }
+  }
+
+  double constant(const lang::Expr& e, const Env& env) {
+    EvalContext ctx{model_, nullptr, 0.0, true, nullptr};
+    return eval(e, env, ctx);
+  }
+
+  size_t array_size(const lang::Expr& e, const Env& env) {
+    double v = constant(e, env);
+    if (std::floor(v) != v || v < 1 || v > 1e7) {
+      throw ModelError(e.range, fmt::format("array size must be a whole number from 1 to "
+                                            "10000000, found {}",
+                                            v));
+    }
+    return static_cast<size_t>(v);
+  }
+
+  int new_var(const std::string& path, const lang::Node& decl, const lang::Declarator& d) {
+    Variable v;
+    v.path = path;
+    v.discrete = decl.discrete;
+    switch (decl.type.base) {
+      case lang::BaseType::kBool:
+        v.type = lang::TypeKind::kBool;
+        break;
+      case lang::BaseType::kInt:
+        v.type = lang::TypeKind::kInt;
+        break;
+      default:
+        v.type = lang::TypeKind::kReal;
+    }
+    v.has_derivative =
+        v.type == lang::TypeKind::kReal && !v.discrete && derived_names_.count(d.name) > 0;
+    v.decl = d.range;
+    return model_.add_var(std::move(v));
+  }
+
+  // Binds a class's parameters in `inst` from `args` evaluated in `caller`.
+  void bind_params(Instance& inst, const lang::ClassInfo& cls,
+                   const std::vector<lang::Argument>& args, const Env& caller,
+                   const EnvPtr& inst_env) {
+    const lang::Node& n = *cls.node;
+    for (size_t i = 0; i < n.params.size(); ++i) {
+      const lang::Param& p = n.params[i];
+      const lang::Expr* arg = nullptr;
+      size_t positional = 0;
+      for (const auto& a : args) {
+        if (a.name.empty()) {
+          if (positional++ == i) arg = a.value.get();
+        } else if (a.name == p.name) {
+          arg = a.value.get();
+        }
+      }
+      std::string path = join(inst.path, p.name);
+      params_seen_.insert(path);
+      Binding b;
+      if (p.type.base == lang::BaseType::kClass) {
+        // An object parameter (terrain: Terrain) binds the object passed.
+        if (arg == nullptr) throw ModelError(p.range, fmt::format("missing object for '{}'", path));
+        EvalContext ctx{model_, nullptr, 0.0, true, nullptr};
+        Ref r = resolve(*arg, caller, ctx);
+        if (r.kind != Ref::kObject) throw ModelError(arg->range, "an object is expected here");
+        b.kind = Binding::kObject;
+        b.object = r.object;
+      } else {
+        b.kind = Binding::kConst;
+        auto ov = overrides_.find(path);
+        if (ov != overrides_.end()) {
+          b.value = ov->second;
+          used_overrides_.insert(path);
+        } else if (arg != nullptr) {
+          b.value = constant(*arg, caller);
+        } else {
+          b.value = constant(*p.default_value, *inst_env);
+        }
+      }
+      inst.members[p.name] = b;
+    }
+  }
+
+  // Creates the members of `cls` (bases first) in `inst`.
+  void build(Instance& inst, const lang::ClassInfo& cls, const std::vector<lang::Argument>& args,
+             const Env& caller, const EnvPtr& env, int depth) {
+    if (depth > 10000) throw ModelError(cls.range, "objects nested too deeply (recursive class?)");
+    if (cls.native != nullptr) {
+      throw ModelError(cls.range, fmt::format("not supported yet: instances of the native class "
+                                              "'{}'",
+                                              cls.name));
+    }
+    bind_params(inst, cls, args, caller, env);
+    if (cls.base != nullptr) build(inst, *cls.base, cls.node->base_args, *env, env, depth + 1);
+    for (const auto& item : cls.node->block->items) member(inst, *item, env, depth);
+  }
+
+  void member(Instance& inst, const lang::Node& item, const EnvPtr& env, int depth = 0) {
+    switch (item.kind) {
+      case lang::NodeKind::kVar:
+        for (const auto& d : item.declarators) {
+          std::string path = join(inst.path, d.name);
+          Binding b;
+          if (d.array_size) {
+            b.kind = Binding::kVarArray;
+            size_t n = array_size(*d.array_size, *env);
+            for (size_t i = 0; i < n; ++i) {
+              int v = new_var(fmt::format("{}[{}]", path, i), item, d);
+              b.vars.push_back(v);
+              if (d.init) model_.inits.push_back({v, d.init.get(), env, d.init->range});
+            }
+          } else {
+            b.kind = Binding::kVar;
+            b.var = new_var(path, item, d);
+            if (d.init) model_.inits.push_back({b.var, d.init.get(), env, d.init->range});
+          }
+          inst.members[d.name] = b;
+        }
+        break;
+      case lang::NodeKind::kObject: {
+        auto it = checked_.classes.find(item.name);
+        if (it == checked_.classes.end()) throw ModelError(item.name_range, "unknown class");
+        const lang::ClassInfo& cls = *it->second;
+        for (const auto& d : item.declarators) {
+          std::string path = join(inst.path, d.name);
+          Binding b;
+          size_t n = d.array_size ? array_size(*d.array_size, *env) : 1;
+          for (size_t i = 0; i < n; ++i) {
+            auto child = std::make_unique<Instance>();
+            child->path = d.array_size ? fmt::format("{}[{}]", path, i) : path;
+            child->cls = &cls;
+            auto cenv = std::make_shared<Env>();
+            cenv->self = child.get();
+            Instance* raw = child.get();
+            model_.instances.push_back(std::move(child));
+            build(*raw, cls, d.args, *env, cenv, depth + 1);
+            b.objects.push_back(raw);
+          }
+          if (d.array_size) {
+            b.kind = Binding::kObjArray;
+          } else {
+            b.kind = Binding::kObject;
+            b.object = b.objects[0];
+            b.objects.clear();
+          }
+          inst.members[d.name] = b;
+        }
+        break;
+      }
+      case lang::NodeKind::kMethod:
+      case lang::NodeKind::kFunction: {
+        Binding b;
+        b.kind = item.kind == lang::NodeKind::kMethod ? Binding::kMethod : Binding::kFunction;
+        b.node = &item;
+        b.object = &inst;
+        inst.members[item.name] = b;
+        break;
+      }
+      default:
+        if (!lang::is_declaration(item.kind)) model_.initial.push_back({&item, env});
+    }
+  }
+
+  Model& model_;
+  const lang::CheckResult& checked_;
+  const std::map<std::string, double>& overrides_;
+  std::set<std::string> derived_names_;
+  std::set<std::string> used_overrides_;
+  std::set<std::string> params_seen_;
+};
+
+}  // namespace
+
+Model instantiate(const lang::Compilation& comp, const lang::CheckResult& checked,
+                  const std::map<std::string, double>& overrides) {
+  Model m;
+  Instantiator(m, checked, overrides).run(comp);
+  return m;
+}
+
+}  // namespace hcc::runtime
