@@ -21,8 +21,8 @@ struct RunOptions {
   std::vector<std::string> include_dirs;
   double rtol = 1e-6;
   double atol = 1e-8;
-  int zeno_points = 1000;
-  double zeno_window = 1e-6;
+  int zeno_points = 50;
+  double zeno_window = 1e-8;
   int max_errors = 20;
   bool stats = false;
 };

@@ -1361,6 +1361,12 @@ class Checker {
             return {Type::error(), true};
           }
           for (const auto& a : e.args) {
+            if (!a.name.empty()) {
+              diags_.error(a.name_range, fmt::format("print takes no named arguments; to print "
+                                                     "a comparison write '{} == ...'",
+                                                     a.name));
+              continue;
+            }
             Val v = expr(*a.value);
             if (v.type.kind == TypeKind::kObject || v.type.kind == TypeKind::kArray) {
               diags_.error(a.value->range, fmt::format("print shows strings, numbers and bools, "

@@ -112,7 +112,7 @@ struct Engine::Impl {
   std::vector<Watcher> watchers;
   std::multimap<double, Job> timers;
   std::set<Atom> zero_atoms;  // roots that caused the current point
-  std::deque<double> recent_points;
+  std::set<Atom> last_fired;  // the roots that caused the last point (for the next interval)
   std::vector<lang::SourceRange> recent_guards;
   long local_counter = 0;
 
@@ -140,7 +140,15 @@ struct Engine::Impl {
   Impl(Model& m, const NativeRegistry& n, EngineOptions o, Recorder& r, std::ostream& p)
       : model(m), natives(n), opt(o), rec(r), out(p) {}
 
-  EvalContext ctx() { return EvalContext{model, &natives, t, false, &zero_atoms, nullptr}; }
+  // Point-phase evaluation: roots that fired hold with equality; inequalities on their
+  // boundary are judged by the direction of the crossing.
+  std::function<double(const Expr&, const Env&)> slope_fn = [this](const Expr& e, const Env& en) {
+    return slope(e, en);
+  };
+  EvalContext ctx() {
+    return EvalContext{model, &natives,    t,
+                       false, &zero_atoms, zero_atoms.empty() ? nullptr : &slope_fn};
+  }
   size_t nvars() const { return model.vars.size(); }
 
   // ------------------------------------------------------------------ expanding agents
@@ -579,7 +587,7 @@ struct Engine::Impl {
         line += a.text;
       } else {
         double v = eval(a, *job.env, c);
-        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false") : fmt::format("{}", v);
+        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false") : fmt::format("{:.10g}", v);
       }
     }
     out << line << "\n";
@@ -691,6 +699,7 @@ struct Engine::Impl {
       if (w.kind == Watcher::kEvery) w.last = now;
     }
     std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
+    last_fired = zero_atoms;
     zero_atoms.clear();
     std::vector<int> changed;
     for (size_t i = 0; i < nvars(); ++i) {
@@ -702,26 +711,66 @@ struct Engine::Impl {
     rec.row(t, model, false);
   }
 
+  // Zeno guard: `zeno_points` point phases in a row, each within `zeno_window` seconds of
+  // the one before (a guard chattering at one instant, or events accumulating).
   void check_zeno() {
-    recent_points.push_back(t);
-    if (static_cast<int>(recent_points.size()) > opt.zeno_points) {
-      double span = t - recent_points.front();
-      recent_points.pop_front();
-      if (span <= opt.zeno_window) {
-        std::set<std::string> guards;
-        for (const auto& r : recent_guards) guards.insert(where(r));
-        std::string list;
-        for (const auto& g : guards) list += (list.empty() ? "" : ", ") + g;
-        RunError err(
-            recent_guards.empty() ? lang::SourceRange{} : recent_guards.back(),
-            fmt::format("Zeno behaviour: {} point phases within {} s at t = {} (time "
-                        "does not advance); guards that kept firing: {}",
-                        opt.zeno_points, opt.zeno_window, t, list.empty() ? "none" : list));
-        throw err;
-      }
+    if (have_last_point && t - last_point <= opt.zeno_window) {
+      ++close_points;
+    } else {
+      close_points = 0;
+      recent_guards.clear();
     }
-    if (recent_guards.size() > 64)
-      recent_guards.erase(recent_guards.begin(), recent_guards.begin() + 32);
+    have_last_point = true;
+    last_point = t;
+    if (close_points < opt.zeno_points) return;
+    std::set<std::string> guards;
+    for (const auto& r : recent_guards) guards.insert(where(r));
+    std::string list;
+    for (const auto& g : guards) list += (list.empty() ? "" : ", ") + g;
+    throw RunError(recent_guards.empty() ? lang::SourceRange{} : recent_guards.back(),
+                   fmt::format("Zeno behaviour at t = {}: {} point phases in a row, each within "
+                               "{} s of the last (time does not advance); guards that kept "
+                               "firing: {}",
+                               t, opt.zeno_points, opt.zeno_window, list.empty() ? "none" : list));
+  }
+  bool have_last_point = false;
+  double last_point = 0.0;
+  int close_points = 0;
+
+  // Accumulating events (the bouncing ball's impacts): a guard whose last 20 firings are
+  // separated by gaps that shrink geometrically (each at most 0.9 of the one before) has an
+  // accumulation point t* = t + d r / (1 - r); when t* comes before the end, the model is
+  // Zeno there, and integrating on would only meet rounding error.
+  std::map<const Expr*, std::vector<double>> firings;
+  void check_accumulation(const std::set<Atom>& fired) {
+    constexpr size_t kGaps = 20;
+    for (const auto& a : fired) {
+      auto& v = firings[a.first];
+      v.push_back(t);
+      if (v.size() > kGaps + 2) v.erase(v.begin());
+      if (v.size() < kGaps + 2) continue;
+      double worst = 0.0, last_gap = 0.0;
+      bool shrinking = true;
+      for (size_t i = 2; i < v.size(); ++i) {
+        double g0 = v[i - 1] - v[i - 2], g1 = v[i] - v[i - 1];
+        if (!(g0 > 0) || g1 > 0.9 * g0) {
+          shrinking = false;
+          break;
+        }
+        worst = std::max(worst, g1 / g0);
+        last_gap = g1;
+      }
+      if (!shrinking) continue;
+      double t_star = t + last_gap * worst / (1.0 - worst);
+      if (t_star >= opt.t_end) continue;
+      throw RunError(a.first->range,
+                     fmt::format("Zeno behaviour: this guard fired {} times with gaps shrinking "
+                                 "geometrically (ratio <= {:.3g}); its events accumulate near t = "
+                                 "{:.6f}, before the end of the run. The model needs a rule for "
+                                 "what happens there (e.g. stop bouncing when the rebound speed is "
+                                 "small)",
+                                 v.size(), worst, t_star));
+    }
   }
 
   // ------------------------------------------------------------------ interval phase
@@ -734,7 +783,7 @@ struct Engine::Impl {
 
   double slope(const Expr& cmp, const Env& env) {
     // dg/dt for g = a - b along the current trajectory, by a forward extrapolation.
-    auto c = ctx();
+    EvalContext c{model, &natives, t, false, nullptr, nullptr};
     double g0 = eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
     double h = 1e-7 * (1.0 + std::abs(t));
     std::vector<double> saved(nvars());
@@ -742,18 +791,14 @@ struct Engine::Impl {
       saved[i] = model.vars[i].value;
       model.vars[i].value += h * model.vars[i].deriv;
     }
-    auto c2 = ctx();
-    c2.t = t + h;
+    EvalContext c2{model, &natives, t + h, false, nullptr, nullptr};
     double g1 = eval(*cmp.a, env, c2) - eval(*cmp.b, env, c2);
     for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
     return (g1 - g0) / h;
   }
 
   bool guard_right(const Expr& g, const Env& env) {
-    std::function<double(const Expr&, const Env&)> fn = [&](const Expr& e, const Env& en) {
-      return slope(e, en);
-    };
-    EvalContext c{model, &natives, t, false, nullptr, &fn};
+    EvalContext c{model, &natives, t, false, nullptr, &slope_fn, true};
     return eval_bool(g, env, c);
   }
 
@@ -1026,13 +1071,18 @@ struct Engine::Impl {
     // An atom that starts on its boundary (a guard that just fired, e.g. y = 0 after a
     // bounce) may sit a rounding error on the wrong side of it; its first root right after
     // the start is the value catching up with its right limit, not a change of the guard.
-    const double t0 = t;
-    std::vector<bool> on_boundary(mode.atoms.size(), false);
+    // A root that just fired can leave its atom a rounding error on the wrong side of the
+    // boundary (y = -1e-16 right after a bounce, moving up): its first crossing back is the
+    // value catching up with its right limit, not a change of the guard; skip it once.
+    std::vector<int> catch_up(mode.atoms.size(), 0);
     for (size_t k = 0; k < mode.atoms.size(); ++k) {
-      auto c = ctx();
+      EvalContext c{model, &natives, t, false, nullptr, nullptr};
       const Expr& a = *mode.atoms[k].first;
-      double lhs = eval(*a.a, *mode.atoms[k].second, c), rhs = eval(*a.b, *mode.atoms[k].second, c);
-      on_boundary[k] = std::abs(lhs - rhs) <= 1e-10 * (1.0 + std::abs(lhs) + std::abs(rhs));
+      double g0 = eval(*a.a, *mode.atoms[k].second, c) - eval(*a.b, *mode.atoms[k].second, c);
+      double s0 = slope(a, *mode.atoms[k].second);
+      if (last_fired.count(mode.atoms[k]) && g0 != 0.0 && s0 != 0.0 && (g0 < 0) != (s0 < 0)) {
+        catch_up[k] = s0 > 0 ? 1 : -1;
+      }
     }
     std::set<Atom> fired;
     try {
@@ -1045,10 +1095,11 @@ struct Engine::Impl {
           bool real = false;
           for (size_t k = 0; k < r.roots.size(); ++k) {
             if (r.roots[k] == 0) continue;
-            if (on_boundary[k] && t - t0 <= 1e-9 * (1.0 + std::abs(t0))) {
-              on_boundary[k] = false;
+            if (catch_up[k] != 0 && r.roots[k] == catch_up[k]) {
+              catch_up[k] = 0;
               continue;
             }
+            catch_up[k] = 0;
             fired.insert(mode.atoms[k]);
             real = true;
           }
@@ -1101,10 +1152,11 @@ struct Engine::Impl {
       std::vector<Job> now;
       std::string cause;
       if (!fired.empty()) {
+        check_accumulation(fired);
         zero_atoms = fired;
         cause = "root of ";
         for (const auto& a : fired) cause += where(a.first->range) + " ";
-      } else if (t >= opt.t_end) {
+      } else if (t >= opt.t_end && (timers.empty() || timers.begin()->first > t)) {
         rec.row(t, model, false);
         break;
       } else {

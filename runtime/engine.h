@@ -40,9 +40,10 @@ struct EngineOptions {
   double dt = 0.1;  // output step (dense output)
   double rtol = 1e-6;
   double atol = 1e-8;
-  /// Zeno guard: this many point phases within `zeno_window` seconds stop the run.
-  int zeno_points = 1000;
-  double zeno_window = 1e-6;
+  /// Zeno guard: this many point phases in a row, each within `zeno_window` seconds of the
+  /// previous one, stop the run.
+  int zeno_points = 50;
+  double zeno_window = 1e-8;
 };
 
 struct EngineStats {

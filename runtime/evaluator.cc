@@ -240,7 +240,12 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       double b = eval(*e.b, env, ctx);
       bool zero = ctx.zero_atoms != nullptr && ctx.zero_atoms->count({&e, &env}) > 0;
       double d = zero ? 0.0 : a - b;
-      if (d == 0.0 && ctx.right_slope != nullptr && e.binary_op >= BinaryOp::kEq) {
+      // On the boundary, judge by the right limit: at the start of an interval every
+      // comparison; at a root-triggered point only inequalities (an equality guard holds
+      // for the root's own function).
+      bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
+      if (d == 0.0 && ctx.right_slope != nullptr && e.binary_op >= BinaryOp::kEq &&
+          (!equality || ctx.slope_for_equality)) {
         d = (*ctx.right_slope)(e, env);
       }
       switch (e.binary_op) {

@@ -43,6 +43,7 @@ struct EvalContext {
   /// When set, a comparison exactly on its boundary is judged by the sign this returns
   /// (dg/dt along the trajectory): guards are judged on the right limit.
   const std::function<double(const lang::Expr&, const Env&)>* right_slope = nullptr;
+  bool slope_for_equality = false;  // also judge = and != by the slope (interval start)
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
