@@ -1,0 +1,41 @@
+# Benchmarks: hand-written SUNDIALS IDA baselines (bench/baseline, no project code) and
+# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them;
+# `bench/run BUILD_DIR` runs them (see docs/performance.md).
+
+set(HCC_BENCH_SUNDIALS
+  SUNDIALS::ida_shared
+  SUNDIALS::nvecserial_shared
+  SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunlinsoldense_shared)
+
+foreach(name robertson bouncing_ball spring_chain)
+  add_executable(bench_${name} baseline/${name}.cc)
+  target_link_libraries(bench_${name} PRIVATE ${HCC_BENCH_SUNDIALS})
+  set_target_properties(bench_${name} PROPERTIES
+    OUTPUT_NAME ${name} RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/baseline)
+  hcc_warnings(bench_${name})
+endforeach()
+target_link_libraries(bench_spring_chain PRIVATE
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunlinsolklu_shared)
+
+# The solver layer alone on the same problems (IntervalSolver: tapes + IDA), and the tape
+# hot loop against hand-written C++ (Google Benchmark, when installed).
+add_executable(bench_solver_layer solver_layer.cc)
+target_link_libraries(bench_solver_layer PRIVATE hcc_solver)
+set_target_properties(bench_solver_layer PROPERTIES OUTPUT_NAME solver_layer)
+hcc_warnings(bench_solver_layer)
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_tape tape_bench.cc)
+  target_link_libraries(bench_tape PRIVATE hcc_solver benchmark::benchmark)
+  set_target_properties(bench_tape PROPERTIES OUTPUT_NAME tape_bench)
+  hcc_warnings(bench_tape)
+else()
+  message(STATUS "Google Benchmark not found: bench/tape_bench.cc is not built")
+endif()
+
+# The terrain benchmark (stdlib), defined beside this file by the terrain work.
+if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/terrain.cmake")
+  include(terrain.cmake)
+endif()
