@@ -1,5 +1,5 @@
 # hcc: the driver, the only target that links every layer.
-add_library(hcc_cli STATIC check_command.cc run_command.cc)
+add_library(hcc_cli STATIC check_command.cc run_command.cc progress_recorder.cc)
 target_include_directories(hcc_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_cli PUBLIC hcc_stdlib hcc_runtime hcc_lang CLI11::CLI11 fmt::fmt)
 target_compile_definitions(hcc_cli PRIVATE HCC_LIBRARY_DIR="${HCC_SOURCE_LIBRARY_DIR}")

@@ -9,6 +9,7 @@
 
 #include "cli/check_command.h"
 #include "cli/exit_codes.h"
+#include "cli/progress_recorder.h"
 #include "lang/checker.h"
 #include "lang/loader.h"
 #include "runtime/csv_recorder.h"
@@ -119,18 +120,19 @@ int run_model(const RunOptions& o, std::ostream& out, std::ostream& err) {
   eo.atol = o.atol;
   eo.zeno_points = o.zeno_points;
   eo.zeno_window = o.zeno_window;
-  runtime::Engine engine(model, registry, eo, recorder, out);
+  ProgressRecorder progress(recorder, o.until);
+  runtime::Engine engine(model, registry, eo, progress, out);
   int code = kExitOk;
   try {
     engine.run();
   } catch (const runtime::RunError& e) {
-    recorder.end();
+    progress.end();
     report(e, diags, err);
     err << fmt::format("hcc: the run stopped at t = {}; the output up to there is in {}\n",
                        engine.time(), out_path == "-" ? "standard output" : out_path);
     code = kExitRunFailure;
   } catch (const std::exception& e) {
-    recorder.end();
+    progress.end();
     err << fmt::format("hcc: error: at t = {}: {}\n", engine.time(), e.what());
     err << fmt::format("hcc: the run stopped; the output up to there is in {}\n",
                        out_path == "-" ? "standard output" : out_path);

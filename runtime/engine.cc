@@ -13,6 +13,7 @@
 
 #include "runtime/evaluator.h"
 #include "solver/ida_solver.h"
+#include "solver/index_check.h"
 #include "solver/point_solver.h"
 #include "solver/structure.h"
 
@@ -460,6 +461,30 @@ struct Engine::Impl {
             }
             std::vector<int> slots;
             for (int p : sr.overdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
+            // Surplus equations that mention only differential variables (and no
+            // derivative) are constraints on the states: a DAE of index 2 or more.
+            bool state_constraint = true;
+            std::vector<int> states;
+            for (int k : sr.overdetermined_equations) {
+              for (int s : mentions[static_cast<size_t>(k)]) {
+                if (static_cast<size_t>(s) >= n ||
+                    !model.vars[static_cast<size_t>(s)].has_derivative) {
+                  state_constraint = false;
+                } else {
+                  states.push_back(s);
+                }
+              }
+            }
+            if (state_constraint && !states.empty()) {
+              throw structure_error(
+                  std::string(t == 0.0 ? "the initial values over-determine the differential "
+                                         "variables, or "
+                                       : "") +
+                      "an equation constrains differential variables directly (a DAE of index "
+                      "2 or more; not supported yet: index reduction; differentiate the "
+                      "constraint, e.g. to the acceleration level): over-determined system",
+                  to_eqs(sr.overdetermined_equations), states);
+            }
             throw structure_error("over-determined system", to_eqs(sr.overdetermined_equations),
                                   slots);
           }
@@ -968,6 +993,32 @@ struct Engine::Impl {
                                                                             : "under-determined",
                                t, sys.residuals.size(), mode->unknowns.size(), names));
       for (int k : eq_idx) {
+        if (static_cast<size_t>(k) < parts.eqs.size())
+          err.notes.push_back({parts.eqs[static_cast<size_t>(k)].range, "equation involved"});
+      }
+      throw err;
+    }
+    // IDA handles index 1; a higher-index mode (a position constraint with no algebraic
+    // variable to absorb it, as in the plain Cartesian pendulum) is reported by name.
+    auto index = solver::check_structural_index(pool, sys.residuals);
+    if (!index.index_at_most_one) {
+      std::string names;
+      for (int k : index.variables) {
+        int v = mode->unknowns[static_cast<size_t>(k)];
+        if (v >= 0) names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
+      }
+      RunError err(
+          parts.eqs.empty()
+              ? lang::SourceRange{}
+              : parts.eqs[static_cast<size_t>(index.equations.empty() ? 0 : index.equations[0])]
+                    .range,
+          fmt::format("the equations of the interval from t = {} form a DAE of index "
+                      "2 or more (variables {{{}}}); not supported yet: index "
+                      "reduction. Differentiate the constraint (e.g. to the "
+                      "acceleration level) so each algebraic variable appears in an "
+                      "equation it can be solved from",
+                      t, names));
+      for (int k : index.equations) {
         if (static_cast<size_t>(k) < parts.eqs.size())
           err.notes.push_back({parts.eqs[static_cast<size_t>(k)].range, "equation involved"});
       }

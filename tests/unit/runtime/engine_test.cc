@@ -288,5 +288,48 @@ Pendulum p;
   EXPECT_NEAR(0.5 * (u * u + v * v) + 9.81 * y, 0.0, 1e-6);  // released at rest at y = 0
 }
 
+TEST(Engine, HighIndexDaeIsReportedWithItsEquations) {
+  // The pendulum with the position constraint itself is index 3.
+  auto r = run_text(R"(
+class Pendulum(L = 1.0, g = 9.81) {
+  var x = L, y = 0, u = 0, v = 0, lambda;
+  always { x' = u, y' = v, u' = -lambda * x, v' = -lambda * y - g, x ^ 2 + y ^ 2 = L ^ 2 }
+}
+Pendulum p;
+)",
+                    1.0);
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, ::testing::HasSubstr("index 2 or more"));
+  EXPECT_THAT(r.error, ::testing::HasSubstr("p.x"));
+  EXPECT_THAT(r.error, ::testing::HasSubstr("not supported yet: index reduction"));
+}
+
+TEST(Engine, IntervalFailureNamesTheTimeAndKeepsTheOutput) {
+  // y' = y^2 from y(0) = 1 blows up at t = 1: IDA fails just before.
+  auto r = run_text("class A { var y = 1; always y' = y ^ 2 } A a;", 2.0, precise());
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, ::testing::HasSubstr("the interval solve failed at t = 0.99"));
+  EXPECT_THAT(r.error, ::testing::HasSubstr("IDA_"));
+  EXPECT_THAT(r.error, ::testing::HasSubstr("a.y"));
+  ASSERT_GT(r.rec.rows.size(), 10u);  // rows up to the failure were recorded
+  EXPECT_NEAR(r.rec.rows.back().values.at("a.y"), 1.0 / (1.0 - r.rec.rows.back().t), 1e-3);
+}
+
+TEST(Engine, ArraysAndForall) {
+  auto r = run_text(R"(
+class Chain(N: int = 4) {
+  var x[N];
+  forall i in 0..N-1 do x[i] = i,
+  forall i in 0..N-1 do always x[i]' = -x[i] * (i + 1)
+}
+Chain c;
+)",
+                    1.0, precise());
+  ASSERT_TRUE(r.ok) << r.error;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(r.at_end(fmt::format("c.x[{}]", i)), i * std::exp(-(i + 1.0)), 1e-8) << i;
+  }
+}
+
 }  // namespace
 }  // namespace hcc::runtime
