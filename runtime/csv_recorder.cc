@@ -66,7 +66,9 @@ void CsvRecorder::row(double t, const Model& model, bool left_limit) {
   // A step row exactly at a point's time is the same as the point's left-limit row.
   if (!left_limit && last_t_ == t && !last_left_) return;
   csv_ << fmt::format("{:.17g}", t);
-  for (int i : columns_) csv_ << fmt::format(",{:.17g}", model.vars[static_cast<size_t>(i)].value);
+  // `+ 0.0` turns -0 into 0 (a solver's -0 is noise to a reader).
+  for (int i : columns_)
+    csv_ << fmt::format(",{:.17g}", model.vars[static_cast<size_t>(i)].value + 0.0);
   csv_ << "\n";
   last_t_ = t;
   last_left_ = left_limit;

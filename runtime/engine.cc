@@ -612,7 +612,8 @@ struct Engine::Impl {
         line += a.text;
       } else {
         double v = eval(a, *job.env, c);
-        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false") : fmt::format("{:.10g}", v);
+        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false")
+                                        : fmt::format("{:.10g}", v + 0.0);
       }
     }
     out << line << "\n";
