@@ -1228,7 +1228,16 @@ Engine::Engine(Model& model, const NativeRegistry& natives, EngineOptions option
                Recorder& recorder, std::ostream& print_out)
     : impl_(std::make_unique<Impl>(model, natives, options, recorder, print_out)) {}
 Engine::~Engine() = default;
-void Engine::run() { impl_->run(); }
+void Engine::run() {
+  try {
+    impl_->run();
+  } catch (const RunError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // A native function's error (a terrain query off the map) or a solver's own: say when.
+    throw RunError({}, fmt::format("at t = {}: {}", impl_->t, e.what()));
+  }
+}
 const EngineStats& Engine::stats() const { return impl_->stats; }
 double Engine::time() const { return impl_->t; }
 

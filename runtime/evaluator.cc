@@ -117,6 +117,19 @@ Env function_env(const Ref& f, const Model& model) {
 
 }  // namespace
 
+// `obj.f` where obj is a native object: its bound function, else null.
+const NativeFunction* native_member(const Expr& callee, const Env& env, EvalContext& ctx) {
+  if (callee.kind != ExprKind::kMember) return nullptr;
+  Ref base = resolve(*callee.a, env, ctx);
+  if (base.kind != Ref::kObject || base.object == nullptr || !base.object->native) return nullptr;
+  const NativeFunction* f = base.object->native->function(callee.text);
+  if (f == nullptr) {
+    throw RunError(callee.name_range,
+                   fmt::format("'{}' has no function '{}'", base.object->path, callee.text));
+  }
+  return f;
+}
+
 Ref resolve(const Expr& e, const Env& env, EvalContext& ctx) {
   switch (e.kind) {
     case ExprKind::kName: {
@@ -315,6 +328,11 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
         }
         throw RunError(callee.range, fmt::format("unknown function '{}'", n));
       }
+      if (const NativeFunction* nf = native_member(callee, env, ctx)) {
+        std::vector<double> args;
+        for (const auto& a : e.args) args.push_back(eval(*a.value, env, ctx));
+        return nf->value(args.data());
+      }
       Ref f = resolve(callee, env, ctx);
       if (f.kind != Ref::kFunction) {
         throw RunError(callee.range, "only a function has a value when called");
@@ -468,6 +486,17 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
           }
         }
         throw RunError(callee.range, fmt::format("unknown function '{}'", n));
+      }
+      if (const NativeFunction* nf = native_member(callee, env, ctx)) {
+        Ref base = resolve(*callee.a, env, ctx);
+        std::string key = base.object->path + "." + callee.text;
+        auto id = pool.find_function(key);
+        int fid = id ? *id
+                     : pool.register_function(solver::NativeFunction{
+                           key, static_cast<int>(nf->arity()), nf->value, nf->gradient});
+        std::vector<solver::ExprId> args;
+        for (const auto& a : e.args) args.push_back(lower(*a.value, env, lc));
+        return pool.call(fid, args);
       }
       Ref f = resolve(callee, env, ctx);
       if (f.kind != Ref::kFunction) {

@@ -47,6 +47,8 @@ struct EvalContext {
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// `obj.f` where obj is a native object: its bound function, else null.
+const NativeFunction* native_member(const lang::Expr& callee, const Env& env, EvalContext& ctx);
 double eval(const lang::Expr& e, const Env& env, EvalContext& ctx);
 bool eval_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
 /// True when `e` has type bool (a comparison, a logical operator, a bool variable...).

@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
 #include "runtime/evaluator.h"
+#include "runtime/native_registry.h"
 
 namespace hcc::runtime {
 
@@ -38,8 +40,9 @@ std::string join(const std::string& prefix, const std::string& name) {
 
 class Instantiator {
  public:
-  Instantiator(Model& m, const lang::CheckResult& c, const std::map<std::string, double>& o)
-      : model_(m), checked_(c), overrides_(o) {}
+  Instantiator(Model& m, const lang::CheckResult& c, const std::map<std::string, double>& o,
+               const NativeRegistry* n)
+      : model_(m), checked_(c), overrides_(o), natives_(n) {}
 
   void run(const lang::Compilation& comp) {
     mark_derivatives(comp);
@@ -179,13 +182,56 @@ class Instantiator {
              const Env& caller, const EnvPtr& env, int depth) {
     if (depth > 10000) throw ModelError(cls.range, "objects nested too deeply (recursive class?)");
     if (cls.native != nullptr) {
-      throw ModelError(cls.range, fmt::format("not supported yet: instances of the native class "
-                                              "'{}'",
-                                              cls.name));
+      build_native(inst, cls, args, caller);
+      return;
     }
     bind_params(inst, cls, args, caller, env);
     if (cls.base != nullptr) build(inst, *cls.base, cls.node->base_args, *env, env, depth + 1);
     for (const auto& item : cls.node->block->items) member(inst, *item, env, depth);
+  }
+
+  // A native object (a terrain): its arguments are constants or string literals.
+  void build_native(Instance& inst, const lang::ClassInfo& cls,
+                    const std::vector<lang::Argument>& args, const Env& caller) {
+    const NativeClass* nc = natives_ ? natives_->find_class(cls.name) : nullptr;
+    if (nc == nullptr)
+      throw ModelError(cls.range, fmt::format("native class '{}' is not available", cls.name));
+    NativeArgs na;
+    const auto& params = nc->decl.params;  // the registry outlives the check result
+    size_t positional = 0;
+    for (const auto& a : args) {
+      std::string name = a.name;
+      if (name.empty()) {
+        if (positional >= params.size()) continue;  // the checker reported it
+        name = params[positional++].name;
+      }
+      auto p = std::find_if(params.begin(), params.end(),
+                            [&](const lang::NativeParam& q) { return q.name == name; });
+      if (p != params.end() && p->type == lang::TypeKind::kString) {
+        if (a.value->kind != lang::ExprKind::kString) {
+          throw ModelError(a.value->range, fmt::format("'{}' needs a string literal", name));
+        }
+        na.strings[name] = a.value->text;
+      } else {
+        na.numbers[name] = constant(*a.value, caller);
+      }
+    }
+    for (const auto& p : params) {
+      std::string path = join(inst.path, p.name);
+      params_seen_.insert(path);
+      auto ov = overrides_.find(path);
+      if (ov != overrides_.end()) {
+        na.numbers[p.name] = ov->second;
+        used_overrides_.insert(path);
+      }
+    }
+    try {
+      inst.native = nc->make(na);
+    } catch (const std::exception& e) {
+      lang::SourceRange where = args.empty() ? cls.range : args.front().value->range;
+      throw ModelError(where,
+                       fmt::format("cannot create {} '{}': {}", cls.name, inst.path, e.what()));
+    }
   }
 
   void member(Instance& inst, const lang::Node& item, const EnvPtr& env, int depth = 0) {
@@ -257,6 +303,7 @@ class Instantiator {
   Model& model_;
   const lang::CheckResult& checked_;
   const std::map<std::string, double>& overrides_;
+  const NativeRegistry* natives_;
   std::set<std::string> derived_names_;
   std::set<std::string> used_overrides_;
   std::set<std::string> params_seen_;
@@ -265,9 +312,9 @@ class Instantiator {
 }  // namespace
 
 Model instantiate(const lang::Compilation& comp, const lang::CheckResult& checked,
-                  const std::map<std::string, double>& overrides) {
+                  const std::map<std::string, double>& overrides, const NativeRegistry* natives) {
   Model m;
-  Instantiator(m, checked, overrides).run(comp);
+  Instantiator(m, checked, overrides, natives).run(comp);
   return m;
 }
 

@@ -75,10 +75,14 @@ struct Binding {
   }
 };
 
+class NativeObject;
+class NativeRegistry;
+
 struct Instance {
   std::string path;  // "" for the top level
   const lang::ClassInfo* cls = nullptr;
   std::map<std::string, Binding> members;
+  std::shared_ptr<NativeObject> native;  // an instance of a native class (a terrain)
 };
 
 /// A scope chain for run-time name resolution.
@@ -119,6 +123,7 @@ struct Model {
 /// Builds the model. `overrides` maps a parameter path ("b.h0") to its value; unknown
 /// paths are a ModelError naming the closest parameter.
 Model instantiate(const lang::Compilation& comp, const lang::CheckResult& checked,
-                  const std::map<std::string, double>& overrides);
+                  const std::map<std::string, double>& overrides,
+                  const NativeRegistry* natives = nullptr);
 
 }  // namespace hcc::runtime

@@ -14,13 +14,21 @@ void NativeRegistry::add_function(NativeFunction f) {
   }
 }
 
-void NativeRegistry::add_class(lang::NativeClassDecl c) {
+void NativeRegistry::add_class(NativeClass c) {
   for (const auto& existing : classes_) {
-    if (existing.name == c.name) {
-      throw std::logic_error("native class '" + c.name + "' registered twice");
+    if (existing.decl.name == c.decl.name) {
+      throw std::logic_error("native class '" + c.decl.name + "' registered twice");
     }
   }
+  if (!c.make) throw std::logic_error("native class '" + c.decl.name + "' needs a constructor");
   classes_.push_back(std::move(c));
+}
+
+const NativeClass* NativeRegistry::find_class(const std::string& name) const {
+  for (const auto& c : classes_) {
+    if (c.decl.name == name) return &c;
+  }
+  return nullptr;
 }
 
 const NativeFunction* NativeRegistry::find_function(const std::string& name) const {
@@ -31,7 +39,7 @@ const NativeFunction* NativeRegistry::find_function(const std::string& name) con
 lang::NativeDecls NativeRegistry::declarations() const {
   lang::NativeDecls d;
   for (const auto& [name, f] : functions_) d.functions.push_back(f.decl);
-  d.classes = classes_;
+  for (const auto& c : classes_) d.classes.push_back(c.decl);
   return d;
 }
 

@@ -8,6 +8,7 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,20 +18,44 @@ namespace hcc::runtime {
 
 /// A native scalar function of n real arguments with its gradient.
 struct NativeFunction {
+  using ValueFn = std::function<double(const double* args)>;
+  using GradientFn = std::function<void(const double* args, double* grad)>;
   lang::NativeFunctionDecl decl;
-  std::function<double(const double* args)> value;
+  ValueFn value;
   /// Writes d value / d args[i] into grad[i], for i < arity.
-  std::function<void(const double* args, double* grad)> gradient;
+  GradientFn gradient;
   size_t arity() const { return decl.params.size(); }
+};
+
+/// An instance of a native class (a terrain, say): its value functions, bound to it.
+class NativeObject {
+ public:
+  virtual ~NativeObject() = default;
+  /// The function `name` bound to this object, or null when it has none.
+  virtual const NativeFunction* function(const std::string& name) const = 0;
+};
+
+/// The constructor arguments of a native object: numbers and strings by parameter name.
+/// Parameters left out take the class's defaults.
+struct NativeArgs {
+  std::map<std::string, double> numbers;
+  std::map<std::string, std::string> strings;
+};
+
+struct NativeClass {
+  lang::NativeClassDecl decl;
+  /// Builds an instance; throws std::runtime_error with a readable message on bad input.
+  std::function<std::shared_ptr<NativeObject>(const NativeArgs&)> make;
 };
 
 class NativeRegistry {
  public:
   /// Adds a function; a second function of the same name is a programming error (throws).
   void add_function(NativeFunction f);
-  void add_class(lang::NativeClassDecl c);
+  void add_class(NativeClass c);
 
   const NativeFunction* find_function(const std::string& name) const;
+  const NativeClass* find_class(const std::string& name) const;
   const std::map<std::string, NativeFunction>& functions() const { return functions_; }
 
   /// What the checker needs to know about every native, by name.
@@ -38,7 +63,7 @@ class NativeRegistry {
 
  private:
   std::map<std::string, NativeFunction> functions_;
-  std::vector<lang::NativeClassDecl> classes_;
+  std::vector<NativeClass> classes_;
 };
 
 }  // namespace hcc::runtime

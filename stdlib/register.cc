@@ -1,9 +1,13 @@
 #include "stdlib/register.h"
 
 #include "stdlib/math_functions.h"
+#include "stdlib/terrain_natives.h"
 
 namespace hcc::stdlib {
 
-void register_all(runtime::NativeRegistry& registry) { register_math_functions(registry); }
+void register_all(runtime::NativeRegistry& registry) {
+  register_math_functions(registry);
+  register_terrain_classes(registry);
+}
 
 }  // namespace hcc::stdlib

@@ -331,5 +331,40 @@ Chain c;
   }
 }
 
+TEST(Engine, NativeTerrainInEquationsWithExactGradients) {
+  // A cart moves at 1 m/s in x over a slope that rises 0.2 per metre beyond x = 1 (C1
+  // blend 0.5 m): z follows the terrain; the distance along the surface s' = |v| sqrt(1 +
+  // (dz/dx)^2) gives, once on the ramp, s = x-length * sqrt(1.04) (plus the blend part).
+  auto r = run_text(R"(
+SlopeTerrain ground(x_start = 1, slope = 0.2, blend = 0.5);
+class Cart {
+  var x = 0, z, s = 0;
+  always { x' = 1, z = ground.height(x, 0), s' = sqrt(1 + ground.dzdx(x, 0) ^ 2) }
+}
+Cart c;
+)",
+                    4.0, precise());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_NEAR(r.at_end("c.x"), 4.0, 1e-9);
+  EXPECT_NEAR(r.at_end("c.z"), 0.2 * 3.0, 1e-8);  // beyond the blend, z = slope (x - x_start)
+  // s = 0.75 (flat) + blend part + 2.75 sqrt(1.04); the blend part lies between its flat and
+  // ramp lengths, so s is bounded by them:
+  double lo = 0.75 + 0.5 + 2.75 * std::sqrt(1.04),
+         hi = 0.75 + 0.5 * std::sqrt(1.04) + 2.75 * std::sqrt(1.04);
+  EXPECT_GT(r.at_end("c.s"), lo - 1e-9);
+  EXPECT_LT(r.at_end("c.s"), hi + 1e-9);
+}
+
+TEST(Engine, TerrainQueryOutsideTheMapIsARunError) {
+  auto r = run_text(R"(
+GeneratedTerrain mars(seed = 3, size = 10, cell = 0.5, craters = 2, rocks = 3);
+class Walker { var x = 5, z; always { x' = 2, z = mars.height(x, 5) } }
+Walker w;
+)",
+                    5.0, precise());
+  ASSERT_FALSE(r.ok);
+  EXPECT_THAT(r.error, ::testing::HasSubstr("outside the map"));
+}
+
 }  // namespace
 }  // namespace hcc::runtime

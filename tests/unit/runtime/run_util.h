@@ -81,7 +81,8 @@ inline RunResult run_text(const std::string& text, double until, EngineOptions o
   lang::Compilation comp;
   lang::load_program_text("model.hcc", text, fs, {}, sources, diags, comp);
   lang::CheckResult checked;
-  if (!diags.has_errors()) checked = lang::check(comp, registry.declarations(), diags);
+  lang::NativeDecls decls = registry.declarations();  // ClassInfo points into it
+  if (!diags.has_errors()) checked = lang::check(comp, decls, diags);
   if (diags.has_errors()) {
     std::ostringstream s;
     diags.print(s);
@@ -90,7 +91,7 @@ inline RunResult run_text(const std::string& text, double until, EngineOptions o
   }
   Model model;
   try {
-    model = instantiate(comp, checked, params);
+    model = instantiate(comp, checked, params, &registry);
   } catch (const RunError& e) {
     r.error = e.what();
     return r;
