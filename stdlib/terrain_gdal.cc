@@ -1,5 +1,5 @@
-// Terrain::from_file: DEM files through GDAL. The only translation unit that includes
-// GDAL, so the rest of the project neither sees its headers nor its global state.
+// DEM files through GDAL (the plugin behind Terrain::from_file). The only translation unit
+// that includes GDAL, so the rest of the project neither sees its headers nor its global state.
 //
 // A raster's pixels become grid nodes at the pixel centres (GDAL's geotransform gives
 // pixel corners; PixelIsPoint GeoTIFFs are already shifted by GDAL), so the map covers the
@@ -34,7 +34,9 @@ std::string last_gdal_message() {
 
 }  // namespace
 
-Terrain Terrain::from_file(const std::string& path) {
+// Loaded with dlopen by Terrain::from_file (terrain_dem_loader.cc), so that GDAL and its
+// hundred shared libraries are mapped only by runs that read a DEM.
+Terrain read_dem_with_gdal(const std::string& path) {
   static std::once_flag registered;
   std::call_once(registered, [] { GDALAllRegister(); });
 
@@ -136,3 +138,7 @@ Terrain Terrain::from_file(const std::string& path) {
 }
 
 }  // namespace hcc::stdlib
+
+extern "C" void hcc_terrain_read_dem(const std::string* path, hcc::stdlib::Terrain* out) {
+  *out = hcc::stdlib::read_dem_with_gdal(*path);
+}
