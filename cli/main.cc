@@ -7,6 +7,7 @@
 
 #include "cli/check_command.h"
 #include "cli/exit_codes.h"
+#include "cli/plot_command.h"
 #include "cli/run_command.h"
 
 #ifndef HCC_VERSION
@@ -50,6 +51,24 @@ int main(int argc, char** argv) {
       ->default_val(20);
   run_cmd->add_flag("--stats", run.stats, "Print solver statistics on standard error");
 
+  PlotOptions plot;
+  auto* plot_cmd =
+      app.add_subcommand("plot", "Draw x-y plots of CSV files written by 'hcc run' (SVG, PNG)");
+  plot_cmd->add_option("files", plot.files, "CSV files; series k reads file k (or the last)")
+      ->required();
+  plot_cmd->add_option("--x", plot.xs, "x column of a series (repeat once per series)");
+  plot_cmd->add_option("--y", plot.ys, "y column of a series (repeat once per series)");
+  plot_cmd->add_option("--label", plot.labels, "legend label of a series (in order)");
+  plot_cmd->add_option("--color", plot.colors, "colour #rrggbb of a series (in order)");
+  plot_cmd->add_option("--out", plot.svg_out, "SVG output file");
+  plot_cmd->add_option("--png", plot.png_out, "PNG output file");
+  plot_cmd->add_option("--title", plot.title, "Title above the plot");
+  plot_cmd->add_option("--xlabel", plot.xlabel, "x axis label (default: the first --x)");
+  plot_cmd->add_option("--ylabel", plot.ylabel, "y axis label (default: the first --y)");
+  plot_cmd->add_flag("--equal", plot.equal_aspect, "Equal scale on both axes");
+  plot_cmd->add_option("--width", plot.width, "Width (points / pixels)")->capture_default_str();
+  plot_cmd->add_option("--height", plot.height, "Height (points / pixels)")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -65,5 +84,6 @@ int main(int argc, char** argv) {
 
   if (check_cmd->parsed()) return run_check(check, std::cout, std::cerr);
   if (run_cmd->parsed()) return run_model(run, std::cout, std::cerr);
+  if (plot_cmd->parsed()) return run_plot(plot, std::cerr);
   return kExitUsage;
 }

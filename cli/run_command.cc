@@ -86,7 +86,7 @@ int run_model(const RunOptions& o, std::ostream& out, std::ostream& err) {
 
   runtime::Model model;
   try {
-    model = runtime::instantiate(comp, checked, overrides);
+    model = runtime::instantiate(comp, checked, overrides, &registry);
   } catch (const runtime::RunError& e) {
     report(e, diags, err);
     return kExitModelError;
