@@ -214,7 +214,7 @@ class Checker {
     const char* what = nullptr;
     if (name == "time") {
       what = "the builtin clock";
-    } else if (name == "prev" || name == "print" || find_math(name)) {
+    } else if (name == "prev" || name == "print" || name == "error" || find_math(name)) {
       what = "a builtin function";
     } else if (native_functions_.count(name)) {
       what = "a native function";
@@ -544,6 +544,7 @@ class Checker {
     for (const auto& m : kMath) v.push_back(m.name);
     v.push_back("prev");
     v.push_back("print");
+    v.push_back("error");
     return v;
   }
 
@@ -966,7 +967,7 @@ class Checker {
         diags_.error(e.range, fmt::format("'{}' is a class, not a value", e.text));
         return {Type::error(), false};
       }
-      if (find_math(e.text) || e.text == "prev" || e.text == "print") {
+      if (find_math(e.text) || e.text == "prev" || e.text == "print" || e.text == "error") {
         diags_.error(e.range,
                      fmt::format("'{}' is a builtin function; call it with arguments", e.text));
         return {Type::error(), false};
@@ -1355,9 +1356,11 @@ class Checker {
       const Symbol* s = lookup(n);
       if (s == nullptr || s->kind == SymbolKind::kBuiltinFunction) {
         if (n == "prev") return prev(e);
-        if (n == "print") {
+        if (n == "print" || n == "error") {
           if (!as_agent) {
-            diags_.error(e.range, "'print' is an agent; it has no value to use in an expression");
+            diags_.error(e.range, fmt::format("'{}' is an agent; it has no value to use in an "
+                                              "expression",
+                                              n));
             return {Type::error(), true};
           }
           for (const auto& a : e.args) {

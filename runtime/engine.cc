@@ -255,7 +255,7 @@ struct Engine::Impl {
   void tell(const Job& job) {
     const Expr& e = *job.node->expr;
     if (e.kind == ExprKind::kCall) {
-      if (e.a->kind == ExprKind::kName && e.a->text == "print") {
+      if (e.a->kind == ExprKind::kName && (e.a->text == "print" || e.a->text == "error")) {
         prints.push_back(job);
       } else {
         calls.push_back({&e, job.env, job.scope});
@@ -433,31 +433,58 @@ struct Engine::Impl {
         } catch (const solver::StructureError& se) {
           const auto& sr = se.result();
           if (!sr.overdetermined_equations.empty()) {
-            // Free one held variable per surplus equation: a variable made at this instant
-            // first, else the one the equation is written for (`v = -e * prev(v)`), else
-            // the first it mentions.
-            std::set<int> add;
+            // Free as many held variables as there are surplus equations, by priority: made
+            // at this instant, then written for by an equation (`v = -e * prev(v)`), then
+            // the others in the order the equations mention them.
+            size_t surplus =
+                sr.overdetermined_equations.size() - sr.overdetermined_variables.size();
+            std::vector<int> fresh, lhs, other;
             for (int k : sr.overdetermined_equations) {
-              std::vector<int> cand;
-              for (int s : mentions[static_cast<size_t>(k)]) {
-                if (fixed_candidates.count(s) && !unknown.count(s) && !add.count(s))
-                  cand.push_back(s);
+              int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
+              for (int sl : mentions[static_cast<size_t>(k)]) {
+                if (!fixed_candidates.count(sl) || unknown.count(sl)) continue;
+                auto& bucket = sl >= first_fresh ? fresh : (sl == l ? lhs : other);
+                if (std::find(bucket.begin(), bucket.end(), sl) == bucket.end())
+                  bucket.push_back(sl);
               }
-              if (cand.empty()) continue;
-              int pick = -1;
-              for (int s : cand) {
-                if (s >= first_fresh) pick = s;
-              }
-              if (pick < 0) {
-                int lhs = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
-                if (std::find(cand.begin(), cand.end(), lhs) != cand.end()) pick = lhs;
-              }
-              if (pick < 0) pick = cand.front();
-              add.insert(pick);
             }
-            if (!add.empty()) {
-              unknown.insert(add.begin(), add.end());
+            std::vector<int> order = fresh;
+            for (int v : lhs) {
+              if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+            }
+            for (int v : other) {
+              if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+            }
+            if (!order.empty() && surplus > 0) {
+              for (size_t i = 0; i < order.size() && i < surplus; ++i) unknown.insert(order[i]);
               continue;
+            }
+            // The initial value of a discrete or algebraic variable is the weakest tell: when
+            // it over-determines its variable (a command at t = 0 sets it too), it gives way.
+            // (A state's initial value stays: a constraint on states is reported below.)
+            {
+              std::vector<int> inits;
+              for (int k : sr.overdetermined_equations) {
+                int v = eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])].init_var;
+                if (v >= 0 && !model.vars[static_cast<size_t>(v)].has_derivative)
+                  inits.push_back(k);
+              }
+              if (!inits.empty()) {
+                std::set<int> drop(inits.begin(), inits.end());
+                std::vector<solver::ExprId> res2;
+                std::vector<int> eq2;
+                std::vector<std::set<int>> men2;
+                for (size_t k = 0; k < res.size(); ++k) {
+                  if (drop.count(static_cast<int>(k))) continue;
+                  res2.push_back(res[k]);
+                  eq2.push_back(eq_of[k]);
+                  men2.push_back(mentions[k]);
+                }
+                res = std::move(res2);
+                eq_of = std::move(eq2);
+                mentions = std::move(men2);
+                continue;
+              }
             }
             std::vector<int> slots;
             for (int p : sr.overdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
@@ -584,6 +611,8 @@ struct Engine::Impl {
     const Node& method = *m.binding->node;
     auto env = std::make_shared<Env>();
     env->self = m.object;
+    env->call_site = e.range;
+    env->caller = call.env;
     for (size_t i = 0; i < method.params.size(); ++i) {
       const lang::Param& p = method.params[i];
       const Expr* arg = nullptr;
@@ -601,6 +630,19 @@ struct Engine::Impl {
     expand({method.block.get(), env, call.scope});
   }
 
+  // The method calls that led to `env` (innermost first), as notes for an error.
+  static std::vector<std::pair<lang::SourceRange, std::string>> call_notes(const Env* env) {
+    std::vector<std::pair<lang::SourceRange, std::string>> notes;
+    for (const Env* e = env; e != nullptr;) {
+      const Env* p = e;
+      while (p != nullptr && !p->call_site.valid()) p = p->parent.get();
+      if (p == nullptr) break;
+      notes.push_back({p->call_site, "called from here"});
+      e = p->caller.get();
+    }
+    return notes;
+  }
+
   void do_print(const Job& job) {
     const Expr& e = *job.node->expr;
     std::string line;
@@ -615,6 +657,11 @@ struct Engine::Impl {
         line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false")
                                         : fmt::format("{:.10g}", v + 0.0);
       }
+    }
+    if (e.a->text == "error") {
+      RunError err(job.node->range, fmt::format("at t = {}: {}", t, line));
+      err.notes = call_notes(job.env.get());
+      throw err;
     }
     out << line << "\n";
   }
@@ -659,6 +706,8 @@ struct Engine::Impl {
         fire_call(copy);
         progress = true;
       }
+      // Re-solve before judging guards: a call may have told what they read.
+      if (progress) continue;
       for (size_t i = 0; i < asks.size(); ++i) {
         if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
           continue;
@@ -671,6 +720,7 @@ struct Engine::Impl {
           progress = true;
         }
       }
+      if (progress) continue;
       for (size_t i = 0; i < watchers.size(); ++i) {
         Watcher& w = watchers[i];
         if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;

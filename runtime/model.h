@@ -90,6 +90,9 @@ struct Env {
   Instance* self = nullptr;
   std::shared_ptr<const Env> parent;
   std::map<std::string, Binding> locals;
+  /// For a method body: where it was called from, and the caller's environment.
+  lang::SourceRange call_site;
+  std::shared_ptr<const Env> caller;
 };
 using EnvPtr = std::shared_ptr<const Env>;
 

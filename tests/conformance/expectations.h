@@ -5,7 +5,8 @@
 //   // expect error in lib.hcc line 3: duplicate class
 //   // expect warning: shadows
 //   // expect: 42                (a line the program prints, in order; for `hcc run`)
-//   // expect runtime error: Zeno  (exit 70 and this text on stderr)
+//   // expect runtime error: Zeno  (exit 70 and this text on stderr; the located
+//                                  diagnostics of the run error need no other expectation)
 //   // expect exit: 64
 //   // args: run --until 10      (the hcc subcommand and options; default: check)
 #pragma once
