@@ -120,6 +120,11 @@ struct Engine::Impl {
   // The point-phase expression pool: Var(i) is variable i, Var(n + i) its derivative.
   solver::ExprPool point_pool;
   std::map<std::vector<int>, std::unique_ptr<solver::PointSolver>> point_cache;
+  struct Decision {
+    std::vector<int> kept;  // positions of the equations kept
+    std::set<int> unknown;
+  };
+  std::map<std::vector<int>, Decision> decisions;
 
   struct Mode {
     std::unique_ptr<solver::ExprPool> pool;
@@ -323,8 +328,9 @@ struct Engine::Impl {
 
   // ------------------------------------------------------------------ solving an instant
 
-  // Lowers into the point pool. At a point prev(x) is the left limit (a constant); within
-  // an interval (`interval` true) it is x itself.
+  // Lowers into the point pool. At a point prev(x) is the left limit, read as parameter x
+  // (the solve passes the left limits as the parameter vector); within an interval
+  // (`interval` true) it is x itself.
   solver::ExprId lower_point(const Expr& e, const Env& env, bool interval = false) {
     auto c = ctx();
     LowerContext lc{point_pool,
@@ -418,6 +424,27 @@ struct Engine::Impl {
       for (int k : local) v.push_back(eq_of[static_cast<size_t>(k)]);
       return v;
     };
+    // The structural decisions below (which held variables to free, which equations to set
+    // aside) depend only on the equations and the first unknowns: remember them.
+    std::vector<int> key0;
+    for (auto r : res) key0.push_back(r.index);
+    key0.push_back(-1);
+    key0.insert(key0.end(), unknown.begin(), unknown.end());
+    if (auto d = decisions.find(key0); d != decisions.end()) {
+      std::vector<solver::ExprId> res2;
+      std::vector<int> eq2;
+      std::vector<std::set<int>> men2;
+      for (int k : d->second.kept) {
+        res2.push_back(res[static_cast<size_t>(k)]);
+        eq2.push_back(eq_of[static_cast<size_t>(k)]);
+        men2.push_back(mentions[static_cast<size_t>(k)]);
+      }
+      res = std::move(res2);
+      eq_of = std::move(eq2);
+      mentions = std::move(men2);
+      unknown = d->second.unknown;
+    }
+    const std::vector<int> eq_of0 = eq_of;
     for (int round = 0; round < 10000; ++round) {
       if (res.empty()) return;
       std::vector<int> unk(unknown.begin(), unknown.end());
@@ -428,6 +455,8 @@ struct Engine::Impl {
       auto it = point_cache.find(key);
       if (it == point_cache.end()) {
         try {
+          // Residuals read prev(x) as parameters, so a recurring instant structure finds
+          // its solver here.
           auto ps = std::make_unique<solver::PointSolver>(point_pool, res, unk);
           it = point_cache.emplace(key, std::move(ps)).first;
         } catch (const solver::StructureError& se) {
@@ -545,7 +574,18 @@ struct Engine::Impl {
         y[i] = model.vars[i].value;
         y[n + i] = model.vars[i].deriv;
       }
-      auto result = it->second->solve(y.data(), nullptr, nullptr, t);
+      if (!incomplete && !decisions.count(key0)) {
+        Decision d;
+        for (int q : eq_of) {
+          d.kept.push_back(
+              static_cast<int>(std::find(eq_of0.begin(), eq_of0.end(), q) - eq_of0.begin()));
+        }
+        d.unknown = unknown;
+        decisions.emplace(key0, std::move(d));
+      }
+      std::vector<double> left(n);
+      for (size_t i = 0; i < n; ++i) left[i] = model.vars[i].left;
+      auto result = it->second->solve(y.data(), nullptr, left.data(), t);
       if (!result.ok()) {
         auto where_eqs = to_eqs(result.equations);
         RunError err(

@@ -9,6 +9,13 @@ add_executable(conformance_runner conformance_runner.cc)
 target_link_libraries(conformance_runner PRIVATE hcc_conformance)
 hcc_warnings(conformance_runner)
 
+# Sanitizer builds run hcc 20-50x slower: allow more time per case there.
+if(HCC_SANITIZE)
+  set(HCC_CASE_TIMEOUT 900)
+else()
+  set(HCC_CASE_TIMEOUT 60)
+endif()
+
 function(hcc_add_conformance_cases dir prefix)
   file(GLOB_RECURSE cases CONFIGURE_DEPENDS RELATIVE ${dir} ${dir}/*.hcc)
   foreach(c ${cases})
@@ -17,9 +24,10 @@ function(hcc_add_conformance_cases dir prefix)
       continue()
     endif()
     add_test(NAME ${prefix}/${c}
-             COMMAND conformance_runner $<TARGET_FILE:hcc> ${dir}/${c}
+             COMMAND conformance_runner $<TARGET_FILE:hcc> ${dir}/${c} ${HCC_CASE_TIMEOUT}
              WORKING_DIRECTORY ${dir})
-    set_tests_properties(${prefix}/${c} PROPERTIES TIMEOUT 120 LABELS conformance)
+    math(EXPR limit "${HCC_CASE_TIMEOUT} + 60")
+    set_tests_properties(${prefix}/${c} PROPERTIES TIMEOUT ${limit} LABELS conformance)
   endforeach()
 endfunction()
 

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -28,10 +29,11 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: conformance_runner HCC CASE.hcc\n";
+  if (argc != 3 && argc != 4) {
+    std::cerr << "usage: conformance_runner HCC CASE.hcc [TIMEOUT_SECONDS]\n";
     return 2;
   }
+  const int timeout_s = argc == 4 ? std::atoi(argv[3]) : 60;
   // Run from the case's folder with its bare name, as a user would, so diagnostics and
   // import chains print short relative paths.
   std::string hcc = std::filesystem::absolute(argv[1]).string();
@@ -64,14 +66,15 @@ int main(int argc, char** argv) {
     execv(hcc.c_str(), cargs.data());
     _exit(127);
   }
-  // A hang is a failure, not a stuck test suite: kill after 60 s (sanitizer builds are slow).
+  // A hang is a failure, not a stuck test suite: kill after the time limit (60 s; the
+  // sanitizer build passes a longer one).
   int status = 0;
   auto start = std::chrono::steady_clock::now();
   while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(60)) {
+    if (std::chrono::steady_clock::now() - start > std::chrono::seconds(timeout_s)) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);
-      std::cerr << file << ": FAIL: hcc did not finish within 60 s (hang?)\n";
+      std::cerr << file << ": FAIL: hcc did not finish within " << timeout_s << " s (hang?)\n";
       return 1;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
