@@ -28,22 +28,7 @@ bool glob_match(const std::string& pattern, const std::string& path) {
 }
 
 CsvRecorder::CsvRecorder(std::ostream& csv, std::ostream* events, std::vector<std::string> patterns)
-    : csv_(csv), events_(events) {
-  for (auto& p : patterns) {
-    std::string re;
-    for (char c : p) {
-      if (c == '*')
-        re += ".*";
-      else if (c == '?')
-        re += ".";
-      else if (std::string("\\^$.|+()[]{}").find(c) != std::string::npos)
-        re += std::string("\\") + c;
-      else
-        re += c;
-    }
-    patterns_.emplace_back(re);
-  }
-}
+    : csv_(csv), events_(events), patterns_(std::move(patterns)) {}
 
 void CsvRecorder::begin(const Model& model) {
   csv_ << "time";
@@ -51,7 +36,7 @@ void CsvRecorder::begin(const Model& model) {
     const Variable& v = model.vars[i];
     if (v.local) continue;
     bool keep = patterns_.empty();
-    for (const auto& re : patterns_) keep = keep || std::regex_match(v.path, re);
+    for (const auto& p : patterns_) keep = keep || glob_match(p, v.path);
     if (!keep) continue;
     columns_.push_back(static_cast<int>(i));
     csv_ << "," << v.path;

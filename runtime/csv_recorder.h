@@ -8,7 +8,6 @@
 
 #include <fstream>
 #include <iosfwd>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -31,7 +30,7 @@ class CsvRecorder : public Recorder {
  private:
   std::ostream& csv_;
   std::ostream* events_;
-  std::vector<std::regex> patterns_;
+  std::vector<std::string> patterns_;
   std::vector<int> columns_;
   double last_t_ = -1.0;
   bool last_left_ = false;

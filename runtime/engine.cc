@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -208,7 +208,9 @@ struct Engine::Impl {
         auto c = ctx();
         double d = eval(*n.expr, *job.env, c);
         if (!(d >= 0.0) || !std::isfinite(d)) {
-          throw RunError(n.expr->range, fmt::format("wait needs a finite delay >= 0, got {}", d));
+          RunError err(n.expr->range, fmt::format("wait needs a finite delay >= 0, got {}", d));
+          err.notes = call_notes(job.env.get());
+          throw err;
         }
         if (d == 0.0) {
           expand({n.body.get(), job.env, job.scope});
@@ -430,18 +432,27 @@ struct Engine::Impl {
     for (auto r : res) key0.push_back(r.index);
     key0.push_back(-1);
     key0.insert(key0.end(), unknown.begin(), unknown.end());
-    if (auto d = decisions.find(key0); d != decisions.end()) {
+    // Keeps only the equations at the positions `keep` says yes to.
+    auto filter = [&](const std::function<bool(int)>& keep) {
       std::vector<solver::ExprId> res2;
       std::vector<int> eq2;
       std::vector<std::set<int>> men2;
-      for (int k : d->second.kept) {
-        res2.push_back(res[static_cast<size_t>(k)]);
-        eq2.push_back(eq_of[static_cast<size_t>(k)]);
-        men2.push_back(mentions[static_cast<size_t>(k)]);
+      for (size_t k = 0; k < res.size(); ++k) {
+        if (!keep(static_cast<int>(k))) continue;
+        res2.push_back(res[k]);
+        eq2.push_back(eq_of[k]);
+        men2.push_back(mentions[k]);
       }
       res = std::move(res2);
       eq_of = std::move(eq2);
       mentions = std::move(men2);
+    };
+    auto set_aside = [&](const std::set<int>& drop) {
+      filter([&](int k) { return drop.count(k) == 0; });
+    };
+    if (auto d = decisions.find(key0); d != decisions.end()) {
+      std::set<int> kept(d->second.kept.begin(), d->second.kept.end());
+      filter([&](int k) { return kept.count(k) > 0; });
       unknown = d->second.unknown;
     }
     const std::vector<int> eq_of0 = eq_of;
@@ -499,19 +510,7 @@ struct Engine::Impl {
                   inits.push_back(k);
               }
               if (!inits.empty()) {
-                std::set<int> drop(inits.begin(), inits.end());
-                std::vector<solver::ExprId> res2;
-                std::vector<int> eq2;
-                std::vector<std::set<int>> men2;
-                for (size_t k = 0; k < res.size(); ++k) {
-                  if (drop.count(static_cast<int>(k))) continue;
-                  res2.push_back(res[k]);
-                  eq2.push_back(eq_of[k]);
-                  men2.push_back(mentions[k]);
-                }
-                res = std::move(res2);
-                eq_of = std::move(eq2);
-                mentions = std::move(men2);
+                set_aside(std::set<int>(inits.begin(), inits.end()));
                 continue;
               }
             }
@@ -551,21 +550,9 @@ struct Engine::Impl {
                                          to_eqs(sr.underdetermined_equations), slots);
           }
           // Solve the rest without the under-determined part.
-          std::set<int> drop(sr.underdetermined_equations.begin(),
-                             sr.underdetermined_equations.end());
           for (int s : slots) unknown.erase(s);
-          std::vector<solver::ExprId> res2;
-          std::vector<int> eq2;
-          std::vector<std::set<int>> men2;
-          for (size_t k = 0; k < res.size(); ++k) {
-            if (drop.count(static_cast<int>(k))) continue;
-            res2.push_back(res[k]);
-            eq2.push_back(eq_of[k]);
-            men2.push_back(mentions[k]);
-          }
-          res = std::move(res2);
-          eq_of = std::move(eq2);
-          mentions = std::move(men2);
+          set_aside(std::set<int>(sr.underdetermined_equations.begin(),
+                                  sr.underdetermined_equations.end()));
           continue;
         }
       }
