@@ -100,6 +100,9 @@ std::string where(const lang::SourceRange& r) {
 
 }  // namespace
 
+// Notes after a run error: enough to locate it, not a listing of the whole model.
+constexpr size_t kMaxNotes = 8;
+
 struct Engine::Impl {
   Model& model;
   const NativeRegistry& natives;
@@ -1246,13 +1249,26 @@ struct Engine::Impl {
       stats.ida_steps += s.steps;
       stats.residual_evals += s.residual_evals;
       std::string names;
+      size_t listed = 0;
       for (int v : mode.unknowns) {
-        if (v >= 0) names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
+        if (v < 0) continue;
+        if (listed++ == 12) {
+          names += fmt::format(", ... ({} in all)", mode.unknowns.size());
+          break;
+        }
+        names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
       }
       RunError err(parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range,
                    fmt::format("the interval solve failed at t = {} ({}; unknowns {{{}}})",
                                e.time(), e.what(), names));
-      for (const auto& q : parts.eqs) err.notes.push_back({q.range, "equation of this mode"});
+      for (size_t k = 0; k < parts.eqs.size() && k < kMaxNotes; ++k) {
+        err.notes.push_back({parts.eqs[k].range, "equation of this mode"});
+      }
+      if (parts.eqs.size() > kMaxNotes) {
+        err.notes.push_back(
+            {parts.eqs[kMaxNotes].range,
+             fmt::format("... and {} more equations", parts.eqs.size() - kMaxNotes)});
+      }
       throw err;
     }
     auto s = ida.stats();

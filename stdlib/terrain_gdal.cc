@@ -38,7 +38,13 @@ std::string last_gdal_message() {
 // hundred shared libraries are mapped only by runs that read a DEM.
 Terrain read_dem_with_gdal(const std::string& path) {
   static std::once_flag registered;
-  std::call_once(registered, [] { GDALAllRegister(); });
+  std::call_once(registered, [] {
+    // ESRI ASCII grids are decimal text: read them in double precision (GDAL's default
+    // for them is Float32, whose rounding makes the slopes of neighbouring cells differ
+    // and puts spurious kinks in a plane).
+    CPLSetConfigOption("AAIGRID_DATATYPE", "Float64");
+    GDALAllRegister();
+  });
 
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
