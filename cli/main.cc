@@ -44,9 +44,10 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--atol", run.atol, "Absolute tolerance of IDA")->default_val(1e-8);
   run_cmd
       ->add_option("--zeno-points", run.zeno_points,
-                   "Zeno guard: this many point phases within --zeno-window stop the run")
-      ->default_val(1000);
-  run_cmd->add_option("--zeno-window", run.zeno_window, "Zeno guard window (s)")->default_val(1e-6);
+                   "Zeno guard: this many point phases in a row, each within --zeno-window of "
+                   "the last, stop the run")
+      ->default_val(50);
+  run_cmd->add_option("--zeno-window", run.zeno_window, "Zeno guard window (s)")->default_val(1e-8);
   run_cmd->add_option("--max-errors", run.max_errors, "Stop after this many model errors")
       ->default_val(20);
   run_cmd->add_flag("--stats", run.stats, "Print solver statistics on standard error");

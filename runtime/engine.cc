@@ -342,11 +342,7 @@ struct Engine::Impl {
                     c,
                     [&](int v) { return point_pool.var(v); },
                     [&](int v) { return point_pool.var(static_cast<int>(nvars()) + v); },
-                    [&](int v) {
-                      return interval
-                                 ? point_pool.var(v)
-                                 : point_pool.constant(model.vars[static_cast<size_t>(v)].left);
-                    },
+                    [&](int v) { return interval ? point_pool.var(v) : point_pool.param(v); },
                     {}};
     return lower(e, env, lc);
   }
