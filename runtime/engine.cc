@@ -85,6 +85,7 @@ struct BoolTell {
   const Expr* value;  // null: true
   bool negate = false;
   EnvPtr env;
+  lang::SourceRange range;
 };
 
 struct Call {
@@ -135,6 +136,7 @@ struct Engine::Impl {
     std::vector<int> unknowns;  // model variable of each DAE unknown
     std::vector<int> params;    // model variable of each parameter slot
     std::vector<Atom> atoms;    // root function k is atom k
+    std::vector<EnvPtr> envs;   // the environments of the atoms, kept alive
     std::vector<solver::ExprId> residuals;
   };
   std::map<std::string, std::unique_ptr<Mode>> modes;
@@ -304,7 +306,7 @@ struct Engine::Impl {
       return -1;
     };
     if (int v = var_of(e); v >= 0) {
-      bools.push_back({v, nullptr, negate, env});
+      bools.push_back({v, nullptr, negate, env, e.range});
       return;
     }
     if (e.kind == ExprKind::kUnary && e.unary_op == lang::UnaryOp::kNot) {
@@ -313,11 +315,11 @@ struct Engine::Impl {
     }
     if (e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kEq && !negate) {
       if (int v = var_of(*e.a); v >= 0) {
-        bools.push_back({v, e.b.get(), false, env});
+        bools.push_back({v, e.b.get(), false, env, e.range});
         return;
       }
       if (int v = var_of(*e.b); v >= 0) {
-        bools.push_back({v, e.a.get(), false, env});
+        bools.push_back({v, e.a.get(), false, env, e.range});
         return;
       }
     }
@@ -524,7 +526,7 @@ struct Engine::Impl {
                 if (static_cast<size_t>(s) >= n ||
                     !model.vars[static_cast<size_t>(s)].has_derivative) {
                   state_constraint = false;
-                } else {
+                } else if (std::find(states.begin(), states.end(), s) == states.end()) {
                   states.push_back(s);
                 }
               }
@@ -605,7 +607,14 @@ struct Engine::Impl {
           v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
         }
         if (b.negate) v = 1.0 - v;
-        next[static_cast<size_t>(b.var)] = v;
+        double& slot = next[static_cast<size_t>(b.var)];
+        if (slot >= 0 && slot != v) {
+          throw RunError(b.range,
+                         fmt::format("at t = {}: contradictory tells: bool {} is told both true "
+                                     "and false at this instant",
+                                     t, model.vars[static_cast<size_t>(b.var)].path));
+        }
+        slot = v;
       }
       bool changed = false;
       for (size_t i = 0; i < nvars(); ++i) {
@@ -649,6 +658,19 @@ struct Engine::Impl {
         } else if (a.name == p.name) {
           arg = a.value.get();
         }
+      }
+      if (arg != nullptr && p.type.base == lang::BaseType::kClass) {
+        Ref r = resolve(*arg, *call.env, c);  // an object argument binds the object
+        Binding b;
+        b.kind = Binding::kObject;
+        b.object = r.object;
+        env->locals[p.name] = b;
+        continue;
+      }
+      if (p.type.base == lang::BaseType::kString) {
+        throw RunError(p.range,
+                       "not supported yet: string parameters of methods (a string "
+                       "can only be passed to print or error directly)");
       }
       double v = arg ? eval(*arg, *call.env, c) : eval(*p.default_value, *env, c);
       env->locals[p.name] = Binding::constant(v);
@@ -707,7 +729,7 @@ struct Engine::Impl {
     prints.clear();
     for (const auto& q : extra) {
       if (model.vars[static_cast<size_t>(q.init_var)].type == lang::TypeKind::kBool) {
-        bools.push_back({q.init_var, q.expr, false, q.env});
+        bools.push_back({q.init_var, q.expr, false, q.env, q.range});
       } else {
         eqs.push_back(q);
       }
@@ -744,6 +766,7 @@ struct Engine::Impl {
           Ask copy = asks[i];
           expand({copy.node->body.get(), copy.env, copy.scope});
           progress = true;
+          break;  // re-solve before judging the next guard: this body may change it
         }
       }
       if (progress) continue;
@@ -759,6 +782,7 @@ struct Engine::Impl {
           Job body{w.body, w.env, w.scope};
           expand(body);
           progress = true;
+          break;
         }
       }
       if (progress) continue;
@@ -843,11 +867,11 @@ struct Engine::Impl {
   // separated by gaps that shrink geometrically (each at most 0.9 of the one before) has an
   // accumulation point t* = t + d r / (1 - r); when t* comes before the end, the model is
   // Zeno there, and integrating on would only meet rounding error.
-  std::map<const Expr*, std::vector<double>> firings;
+  std::map<Atom, std::vector<double>> firings;
   void check_accumulation(const std::set<Atom>& fired) {
     constexpr size_t kGaps = 20;
     for (const auto& a : fired) {
-      auto& v = firings[a.first];
+      auto& v = firings[a];
       v.push_back(t);
       if (v.size() > kGaps + 2) v.erase(v.begin());
       if (v.size() < kGaps + 2) continue;
@@ -880,6 +904,7 @@ struct Engine::Impl {
   struct ModeParts {
     std::vector<Equation> eqs;
     std::vector<Atom> atoms;
+    std::vector<EnvPtr> envs;  // keeps the environments the atoms point into alive
     std::vector<std::pair<const Expr*, EnvPtr>> bool_tells;
   };
 
@@ -907,6 +932,7 @@ struct Engine::Impl {
   void collect(const Job& job, ModeParts& parts) {
     const Node& n = *job.node;
     auto atoms_of = [&](const Expr& g) {
+      parts.envs.push_back(job.env);
       for_each_atom(g, [&](const Expr& a) { parts.atoms.push_back({&a, job.env.get()}); });
     };
     switch (n.kind) {
@@ -979,11 +1005,56 @@ struct Engine::Impl {
         mentioned.insert(static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s);
       }
     }
-    std::vector<int> unknowns, params;
+    std::set<int> derived;  // variables whose derivative an equation of the mode mentions
+    for (auto r : scratch) {
+      for (int s : solver::incidence(point_pool, r).vars) {
+        if (static_cast<size_t>(s) >= n) derived.insert(s - static_cast<int>(n));
+      }
+    }
+    std::vector<int> unknowns;
+    std::set<int> unknown_set;
     for (int v : mentioned) {
       const Variable& var = model.vars[static_cast<size_t>(v)];
       if (var.discrete || var.type == lang::TypeKind::kBool) continue;
+      // A continuous variable whose derivative no active equation gives is held at its
+      // value for the interval (its motion was stopped, e.g. by `watching`).
+      if (var.has_derivative && !derived.count(v)) continue;
       unknowns.push_back(v);
+      unknown_set.insert(v);
+    }
+    // Equations over held, discrete or bool variables only are constant during the
+    // interval: they must already hold (then they are dropped), else say which.
+    {
+      std::vector<double> y(2 * n);
+      for (size_t i = 0; i < n; ++i) {
+        y[i] = model.vars[i].value;
+        y[n + i] = model.vars[i].deriv;
+      }
+      std::vector<Equation> kept;
+      std::vector<solver::ExprId> kept_scratch;
+      for (size_t k = 0; k < parts.eqs.size(); ++k) {
+        bool has_unknown = false;
+        for (int s : solver::incidence(point_pool, scratch[k]).vars) {
+          int v = static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s;
+          if (unknown_set.count(v)) has_unknown = true;
+        }
+        if (has_unknown) {
+          kept.push_back(parts.eqs[k]);
+          kept_scratch.push_back(scratch[k]);
+          continue;
+        }
+        double r = solver::evaluate(point_pool, scratch[k],
+                                    solver::EvalPoint{y.data(), nullptr, nullptr, t});
+        if (std::abs(r) <= 1e-9) continue;
+        throw RunError(parts.eqs[k].range,
+                       fmt::format("this equation does not hold in the interval from t = {} "
+                                   "(residual {:.6g}): it mentions only discrete, bool or held "
+                                   "variables, which are constant during an interval; tell it "
+                                   "at an instant instead (in a when, every or method)",
+                                   t, r));
+      }
+      parts.eqs = std::move(kept);
+      scratch = std::move(kept_scratch);
     }
     std::string key;
     for (auto r : scratch) key += fmt::format("{},", r.index);
@@ -998,6 +1069,7 @@ struct Engine::Impl {
     auto it = modes.find(key);
     if (it != modes.end()) {
       it->second->atoms = parts.atoms;
+      it->second->envs = parts.envs;
       return *it->second;
     }
     ++stats.modes_compiled;
@@ -1005,6 +1077,7 @@ struct Engine::Impl {
     mode->pool = std::make_unique<solver::ExprPool>();
     mode->unknowns = unknowns;
     mode->atoms = parts.atoms;
+    mode->envs = parts.envs;
     std::map<int, int> slot;
     for (size_t k = 0; k < unknowns.size(); ++k) slot[unknowns[k]] = static_cast<int>(k);
     std::map<int, int> pslot;
@@ -1156,6 +1229,7 @@ struct Engine::Impl {
     }
     for (const auto& w : watchers) {
       if (alive(w.scope) && !w.done) {
+        parts.envs.push_back(w.env);
         for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
       }
     }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 
 namespace hcc::runtime {
 
@@ -116,6 +117,16 @@ Env function_env(const Ref& f, const Model& model) {
 }
 
 }  // namespace
+
+// The argument a call passes for parameter i of `fn` (positional or named), else null.
+const Expr* function_argument(const lang::Node& fn, size_t i, const Expr& call) {
+  const Expr* arg = nullptr;
+  if (i < call.args.size() && call.args[i].name.empty()) arg = call.args[i].value.get();
+  for (const auto& a : call.args) {
+    if (a.name == fn.params[i].name) arg = a.value.get();
+  }
+  return arg;
+}
 
 // `obj.f` where obj is a native object: its bound function, else null.
 const NativeFunction* native_member(const Expr& callee, const Env& env, EvalContext& ctx) {
@@ -340,12 +351,10 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       const lang::Node& fn = *f.binding->node;
       Env fenv = function_env(f, ctx.model);
       for (size_t i = 0; i < fn.params.size(); ++i) {
-        double v = i < e.args.size() ? eval(*e.args[i].value, env, ctx)
-                                     : eval(*fn.params[i].default_value, fenv, ctx);
+        const Expr* arg = function_argument(fn, i, e);
+        // A default sees the parameters before it (already bound in fenv).
+        double v = arg ? eval(*arg, env, ctx) : eval(*fn.params[i].default_value, fenv, ctx);
         fenv.locals[fn.params[i].name] = Binding::constant(v);
-      }
-      for (const auto& a : e.args) {  // named arguments
-        if (!a.name.empty()) fenv.locals[a.name] = Binding::constant(eval(*a.value, env, ctx));
       }
       return eval(*fn.expr, fenv, ctx);
     }
@@ -506,16 +515,22 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
       const lang::Node& fn = *f.binding->node;
       Env fenv = function_env(f, ctx.model);
       LowerContext::Subst subst{&fenv, {}};
+      // Each parameter stands for its lowered argument; a constant argument is also bound
+      // as a constant, so the body can use it where a number is needed (an index, a sum's
+      // bounds). Defaults see the parameters before them.
+      // Arguments are lowered in the caller's context (before this call's substitution
+      // is pushed); defaults afterwards, in the function's, seeing the parameters before.
+      std::vector<std::optional<solver::ExprId>> ids(fn.params.size());
       for (size_t i = 0; i < fn.params.size(); ++i) {
-        const Expr* arg = nullptr;
-        if (i < e.args.size() && e.args[i].name.empty()) arg = e.args[i].value.get();
-        for (const auto& a : e.args) {
-          if (a.name == fn.params[i].name) arg = a.value.get();
-        }
-        subst.names[fn.params[i].name] =
-            arg ? lower(*arg, env, lc) : lower(*fn.params[i].default_value, fenv, lc);
+        if (const Expr* arg = function_argument(fn, i, e)) ids[i] = lower(*arg, env, lc);
       }
       lc.subst.push_back(std::move(subst));
+      for (size_t i = 0; i < fn.params.size(); ++i) {
+        solver::ExprId id = ids[i] ? *ids[i] : lower(*fn.params[i].default_value, fenv, lc);
+        lc.subst.back().names[fn.params[i].name] = id;
+        if (auto k = lc.pool.constant_value(id))
+          fenv.locals[fn.params[i].name] = Binding::constant(*k);
+      }
       auto result = lower(*fn.expr, fenv, lc);
       lc.subst.pop_back();
       return result;
