@@ -1363,7 +1363,12 @@ struct Engine::Impl {
       double stop = opt.t_end;
       if (!timers.empty()) stop = std::min(stop, timers.begin()->first);
       std::set<Atom> fired;
-      if (stop > t) fired = interval_phase(stop);
+      // An interval shorter than rounding (a tiny --until or wait) is a step in time only.
+      if (stop - t <= 1e-14 * std::max(1.0, std::abs(t))) {
+        t = stop;
+      } else {
+        fired = interval_phase(stop);
+      }
       std::vector<Job> now;
       std::string cause;
       if (!fired.empty()) {
