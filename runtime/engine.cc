@@ -1182,6 +1182,45 @@ struct Engine::Impl {
     return *modes.emplace(key, std::move(mode)).first->second;
   }
 
+  // Makes the current values consistent with a mode's equations: the differential
+  // variables keep their values; algebraic variables and all derivatives are solved.
+  bool repair_with_newton(const ModeParts& parts, Mode& mode) {
+    size_t n = nvars();
+    std::vector<solver::ExprId> res;
+    for (const auto& q : parts.eqs) {
+      res.push_back(point_pool.sub(lower_point(*q.expr->a, *q.env, true),
+                                   lower_point(*q.expr->b, *q.env, true)));
+    }
+    const auto& differential = mode.ida->differential();
+    std::vector<int> unk;
+    for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+      int v = mode.unknowns[k];
+      if (v < 0) continue;
+      unk.push_back(k < differential.size() && differential[k] ? static_cast<int>(n) + v : v);
+    }
+    std::sort(unk.begin(), unk.end());
+    try {
+      solver::PointSolver ps(point_pool, res, unk);
+      std::vector<double> y(2 * n), left(n);
+      for (size_t i = 0; i < n; ++i) {
+        y[i] = model.vars[i].value;
+        y[n + i] = model.vars[i].deriv;
+        left[i] = model.vars[i].value;
+      }
+      if (!ps.solve(y.data(), nullptr, left.data(), t).ok()) return false;
+      for (int s : unk) {
+        if (static_cast<size_t>(s) >= n) {
+          model.vars[static_cast<size_t>(s) - n].deriv = y[static_cast<size_t>(s)];
+        } else {
+          model.vars[static_cast<size_t>(s)].value = y[static_cast<size_t>(s)];
+        }
+      }
+      return true;
+    } catch (const solver::StructureError&) {
+      return false;
+    }
+  }
+
   double next_output(double from) const {
     double k = std::floor(from / opt.dt + 1e-9) + 1.0;
     return k * opt.dt;
@@ -1264,8 +1303,22 @@ struct Engine::Impl {
       for (auto r : mode.residuals)
         worst = std::max(worst, std::abs(solver::evaluate(*mode.pool, r, at)));
       if (!(worst <= 1e-9)) {
-        ida.calc_ic(std::min(stop, t + opt.dt));
-        copy_back();
+        try {
+          ida.calc_ic(std::min(stop, t + opt.dt));
+          copy_back();
+        } catch (const solver::IdaError&) {
+          // IDACalcIC gives up on some mode changes (a singular iteration matrix at the
+          // switch); the engine's own Newton over the mode's equations, with the
+          // differential variables fixed, usually succeeds. If not, report IDA's error.
+          if (!repair_with_newton(parts, mode)) throw;
+          for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+            int v = mode.unknowns[k];
+            if (v < 0) continue;
+            y[k] = model.vars[static_cast<size_t>(v)].value;
+            yp[k] = model.vars[static_cast<size_t>(v)].deriv;
+          }
+          ida.init(t, y, yp);
+        }
       }
     }
     ida.set_stop_time(stop);
