@@ -247,20 +247,25 @@ struct Engine::Impl {
         expand({n.body.get(), env, job.scope});
         break;
       }
-      case NodeKind::kForall: {
-        auto c = ctx();
-        double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
-        for (double i = lo; i <= hi; i += 1.0) {
-          auto env = std::make_shared<Env>();
-          env->self = job.env->self;
-          env->parent = job.env;
-          env->locals[n.name] = Binding::constant(i);
-          expand({n.body.get(), env, job.scope});
-        }
+      case NodeKind::kForall:
+        for_each_index(job, [&](const Job& body) { expand(body); });
         break;
-      }
       default:
         throw RunError(n.range, "internal error: a declaration in agent position");
+    }
+  }
+
+  // The body of `forall i in lo..hi do A`, once per index, with i bound.
+  void for_each_index(const Job& job, const std::function<void(const Job&)>& f) {
+    const Node& n = *job.node;
+    auto c = ctx();
+    double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
+    for (double i = lo; i <= hi; i += 1.0) {
+      auto env = std::make_shared<Env>();
+      env->self = job.env->self;
+      env->parent = job.env;
+      env->locals[n.name] = Binding::constant(i);
+      f({n.body.get(), env, job.scope});
     }
   }
 
@@ -975,18 +980,9 @@ struct Engine::Impl {
       case NodeKind::kWatching:
         atoms_of(*n.expr);
         return;
-      case NodeKind::kForall: {
-        auto c = ctx();
-        double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
-        for (double i = lo; i <= hi; i += 1.0) {
-          auto env = std::make_shared<Env>();
-          env->self = job.env->self;
-          env->parent = job.env;
-          env->locals[n.name] = Binding::constant(i);
-          collect({n.body.get(), env, job.scope}, parts);
-        }
+      case NodeKind::kForall:
+        for_each_index(job, [&](const Job& body) { collect(body, parts); });
         return;
-      }
       default:
         return;  // wait and new act at points only
     }
