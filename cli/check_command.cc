@@ -34,31 +34,45 @@ std::vector<std::string> import_search_path(const std::vector<std::string>& incl
   return path;
 }
 
-int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err) {
-  runtime::NativeRegistry registry;
+CheckedProgram::CheckedProgram(int max_errors) : diags(sources, max_errors) {
   stdlib::register_all(registry);
-  lang::NativeDecls natives = registry.declarations();
-  lang::DiskFileSource disk;
-  lang::LoadOptions load;
-  load.search_path = import_search_path(options.include_dirs);
+  natives = registry.declarations();
+}
 
+bool CheckedProgram::load(const std::string& file, const std::vector<std::string>& include_dirs,
+                          std::ostream& err) {
+  lang::DiskFileSource disk;
+  lang::LoadOptions options;
+  options.search_path = import_search_path(include_dirs);
+  if (!lang::load_program(file, disk, options, sources, diags, comp)) {
+    err << fmt::format("hcc: error: cannot read '{}': no such file or not a regular file\n", file);
+    return false;
+  }
+  if (!diags.has_errors()) checked = lang::check(comp, natives, diags);
+  return true;
+}
+
+bool CheckedProgram::print_diagnostics(const std::string& file, std::ostream& err) const {
+  diags.print(err);
+  if (!diags.has_errors()) return false;
+  err << fmt::format("{}: {} error{}\n", file, diags.error_count(),
+                     diags.error_count() == 1 ? "" : "s");
+  return true;
+}
+
+int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err) {
   int exit_code = kExitOk;
   for (const auto& file : options.files) {
-    lang::SourceManager sources;
-    lang::Diagnostics diags(sources, options.max_errors);
-    lang::Compilation comp;
-    if (!lang::load_program(file, disk, load, sources, diags, comp)) {
-      err << fmt::format("hcc: error: cannot read '{}': no such file or not a regular file\n",
-                         file);
+    CheckedProgram program(options.max_errors);
+    if (!program.load(file, options.include_dirs, err)) {
       if (exit_code == kExitOk) exit_code = kExitUsage;
       continue;
     }
-    if (!diags.has_errors()) lang::check(comp, natives, diags);
-    diags.print(err);
-    if (options.dump_ast && !comp.programs.empty()) out << lang::dump(comp.programs.back());
-    if (diags.has_errors()) {
-      err << fmt::format("{}: {} error{}\n", file, diags.error_count(),
-                         diags.error_count() == 1 ? "" : "s");
+    bool failed = program.print_diagnostics(file, err);
+    if (options.dump_ast && !program.comp.programs.empty()) {
+      out << lang::dump(program.comp.programs.back());
+    }
+    if (failed) {
       exit_code = kExitModelError;
     } else if (!options.quiet) {
       out << fmt::format("{}: ok\n", file);

@@ -6,6 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "lang/checker.h"
+#include "lang/diagnostics.h"
+#include "lang/loader.h"
+#include "runtime/native_registry.h"
+
 namespace hcc::cli {
 
 struct CheckOptions {
@@ -19,6 +24,24 @@ struct CheckOptions {
 /// The directories searched for imports: -I folders, then $HCC_PATH, then the library
 /// folder this hcc was built from (so `import "rovers/marsokhod.hcc"` works anywhere).
 std::vector<std::string> import_search_path(const std::vector<std::string>& include_dirs);
+
+/// One model file loaded and checked, with what later stages (instantiation, diagnostics of
+/// run errors) need kept alive: the natives, the sources and the syntax trees.
+struct CheckedProgram {
+  runtime::NativeRegistry registry;
+  lang::NativeDecls natives;
+  lang::SourceManager sources;
+  lang::Diagnostics diags;
+  lang::Compilation comp;
+  lang::CheckResult checked;
+
+  explicit CheckedProgram(int max_errors);
+  /// Loads and checks `file`; false (after saying so on `err`) if it cannot be read.
+  bool load(const std::string& file, const std::vector<std::string>& include_dirs,
+            std::ostream& err);
+  /// Prints the diagnostics, and a count line when there are errors; true if there are.
+  bool print_diagnostics(const std::string& file, std::ostream& err) const;
+};
 
 /// Returns the exit code: 0 all valid, 65 a model error, 64 an unreadable file.
 int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err);

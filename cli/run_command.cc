@@ -10,13 +10,10 @@
 #include "cli/check_command.h"
 #include "cli/exit_codes.h"
 #include "cli/progress_recorder.h"
-#include "lang/checker.h"
-#include "lang/loader.h"
 #include "runtime/csv_recorder.h"
 #include "runtime/engine.h"
 #include "runtime/model.h"
 #include "runtime/native_registry.h"
-#include "stdlib/register.h"
 
 namespace hcc::cli {
 
@@ -61,32 +58,15 @@ int run_model(const RunOptions& o, std::ostream& out, std::ostream& err) {
   std::map<std::string, double> overrides;
   if (!parse_params(o.params, overrides, err)) return kExitUsage;
 
-  runtime::NativeRegistry registry;
-  stdlib::register_all(registry);
-  lang::NativeDecls natives = registry.declarations();
-  lang::DiskFileSource disk;
-  lang::LoadOptions load;
-  load.search_path = import_search_path(o.include_dirs);
-  lang::SourceManager sources;
-  lang::Diagnostics diags(sources, o.max_errors);
-  lang::Compilation comp;
-  if (!lang::load_program(o.file, disk, load, sources, diags, comp)) {
-    err << fmt::format("hcc: error: cannot read '{}': no such file or not a regular file\n",
-                       o.file);
-    return kExitUsage;
-  }
-  lang::CheckResult checked;
-  if (!diags.has_errors()) checked = lang::check(comp, natives, diags);
-  if (diags.has_errors()) {
-    diags.print(err);
-    err << fmt::format("{}: {} error{}\n", o.file, diags.error_count(),
-                       diags.error_count() == 1 ? "" : "s");
-    return kExitModelError;
-  }
+  CheckedProgram program(o.max_errors);
+  if (!program.load(o.file, o.include_dirs, err)) return kExitUsage;
+  if (program.print_diagnostics(o.file, err)) return kExitModelError;
+  auto& registry = program.registry;
+  auto& diags = program.diags;
 
   runtime::Model model;
   try {
-    model = runtime::instantiate(comp, checked, overrides, &registry);
+    model = runtime::instantiate(program.comp, program.checked, overrides, &registry);
   } catch (const runtime::RunError& e) {
     report(e, diags, err);
     return kExitModelError;

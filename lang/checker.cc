@@ -350,7 +350,9 @@ class Checker {
     }
   }
 
-  Type scalar_of(const TypeName& t) {
+  // The type a declaration names; an unknown class is reported unless `quiet` (a second
+  // look at a type already checked).
+  Type scalar_of(const TypeName& t, bool quiet = false) {
     switch (t.base) {
       case BaseType::kInt:
         return Type::of(TypeKind::kInt);
@@ -361,7 +363,7 @@ class Checker {
       case BaseType::kClass: {
         const ClassInfo* c = find_class(t.class_name);
         if (c == nullptr) {
-          unknown_class(t.class_name, t.range);
+          if (!quiet) unknown_class(t.class_name, t.range);
           return Type::error();
         }
         return Type::object(c);
@@ -1215,7 +1217,7 @@ class Checker {
 
   // The type of a parameter without re-checking its default (already checked once).
   Type declared_param_type(const Param& p) {
-    if (p.type.base != BaseType::kInferred) return scalar_quiet(p.type);
+    if (p.type.base != BaseType::kInferred) return scalar_of(p.type, /*quiet=*/true);
     if (!p.default_value) return Type::of(TypeKind::kReal);
     const Expr& d = *p.default_value;
     if (d.kind == ExprKind::kBool) return Type::of(TypeKind::kBool);
@@ -1224,23 +1226,6 @@ class Checker {
       return Type::of(TypeKind::kBool);
     }
     return Type::of(TypeKind::kReal);
-  }
-
-  Type scalar_quiet(const TypeName& t) {
-    switch (t.base) {
-      case BaseType::kInt:
-        return Type::of(TypeKind::kInt);
-      case BaseType::kBool:
-        return Type::of(TypeKind::kBool);
-      case BaseType::kString:
-        return Type::of(TypeKind::kString);
-      case BaseType::kClass: {
-        const ClassInfo* c = find_class(t.class_name);
-        return c ? Type::object(c) : Type::error();
-      }
-      default:
-        return Type::of(TypeKind::kReal);
-    }
   }
 
   std::vector<ParamSig> signature_of_class(const ClassInfo& cls) {

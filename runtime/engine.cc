@@ -600,27 +600,33 @@ struct Engine::Impl {
     }
   }
 
+  // The value each bool tell in `bools` gives its variable (1 or 0), -1 for a bool no tell
+  // mentions. Two tells that disagree are an error at the second.
+  std::vector<double> told_bool_values() {
+    std::vector<double> next(nvars(), -1.0);
+    for (const auto& b : bools) {
+      double v = 1.0;
+      if (b.value) {
+        auto c = ctx();
+        v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
+      }
+      if (b.negate) v = 1.0 - v;
+      double& slot = next[static_cast<size_t>(b.var)];
+      if (slot >= 0 && slot != v) {
+        throw RunError(b.range, fmt::format("at t = {}: contradictory tells: bool {} is told both "
+                                            "true and false",
+                                            t, model.vars[static_cast<size_t>(b.var)].path));
+      }
+      slot = v;
+    }
+    return next;
+  }
+
   // Real solve and bool tells, to a fixed point (a bool may depend on a real and back).
   void solve_instant() {
     for (int iter = 0; iter < 50; ++iter) {
       solve_reals();
-      std::vector<double> next(nvars(), -1.0);
-      for (const auto& b : bools) {
-        double v = 1.0;
-        if (b.value) {
-          auto c = ctx();
-          v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
-        }
-        if (b.negate) v = 1.0 - v;
-        double& slot = next[static_cast<size_t>(b.var)];
-        if (slot >= 0 && slot != v) {
-          throw RunError(b.range,
-                         fmt::format("at t = {}: contradictory tells: bool {} is told both true "
-                                     "and false at this instant",
-                                     t, model.vars[static_cast<size_t>(b.var)].path));
-        }
-        slot = v;
-      }
+      std::vector<double> next = told_bool_values();
       bool changed = false;
       for (size_t i = 0; i < nvars(); ++i) {
         Variable& v = model.vars[i];
@@ -1236,15 +1242,7 @@ struct Engine::Impl {
       }
       bools.clear();
       for (const auto& [e, env] : parts.bool_tells) bool_tell(*e, env, false);
-      std::vector<double> next(nvars(), -1.0);
-      for (const auto& b : bools) {
-        double v = 1.0;
-        if (b.value) {
-          auto c = ctx();
-          v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
-        }
-        next[static_cast<size_t>(b.var)] = b.negate ? 1.0 - v : v;
-      }
+      std::vector<double> next = told_bool_values();
       bool changed = false;
       for (size_t i = 0; i < nvars(); ++i) {
         Variable& v = model.vars[i];
