@@ -899,6 +899,12 @@ class Checker {
   }
 
   Val expr(const Expr& e) {
+    Val v = expr_untyped(e);
+    result_.expr_types[&e] = v.type.kind;
+    return v;
+  }
+
+  Val expr_untyped(const Expr& e) {
     switch (e.kind) {
       case ExprKind::kNumber:
         return {Type::of(e.is_integer ? TypeKind::kInt : TypeKind::kReal), false};
@@ -1075,6 +1081,7 @@ class Checker {
     }
     switch (s->kind) {
       case SymbolKind::kVar:
+        if (s->declarator != nullptr) result_.differentiated.insert(s->declarator);
         if (v.type.kind != TypeKind::kReal) {
           diags_.error(e.range, fmt::format("'{}' is {}; only real variables have derivatives",
                                             s->name, to_string(v.type)));

@@ -15,7 +15,9 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "lang/ast.h"
@@ -66,11 +68,23 @@ struct ClassInfo {
   bool is_subclass_of(const ClassInfo* other) const;
 };
 
-/// The outcome of checking: class table and global symbols.
+/// The outcome of checking: class table, global symbols, and what the checker learned
+/// about the syntax trees, for the runtime to use as it is (it never re-derives these).
 struct CheckResult {
   std::map<std::string, std::unique_ptr<ClassInfo>> classes;
   std::map<std::string, Symbol> globals;
+  /// The declarations (var, new) whose variable appears differentiated (`x'`) anywhere:
+  /// exactly these are continuous states. Keyed by declaration, never by name.
+  std::set<const Declarator*> differentiated;
+  /// The type of every checked expression.
+  std::unordered_map<const Expr*, TypeKind> expr_types;
   bool ok = false;
+
+  /// The checked type of `e` (kError when the checker did not see it).
+  TypeKind type_of(const Expr& e) const {
+    auto it = expr_types.find(&e);
+    return it == expr_types.end() ? TypeKind::kError : it->second;
+  }
 };
 
 /// Checks every program of `comp` (imports first). Errors go to `diags`.

@@ -10,6 +10,7 @@
 #include <optional>
 #include <ostream>
 #include <set>
+#include <tuple>
 
 #include "runtime/evaluator.h"
 #include "solver/ida_solver.h"
@@ -61,8 +62,11 @@ struct Watcher {
   const Node* body;  // kWhen, kEvery
   ScopePtr target;   // kWatching: the scope to abort
   bool done = false;
-  bool last = false;  // kEvery: the condition's value at the previous instant
+  bool last = false;  // kEvery: the condition's value on the right limit of the last instant
   bool fired_now = false;
+  // The condition is false at the instant but true on its right limit (an edge right after
+  // the instant): the watcher fires at an instant of its own at the same time.
+  bool pending = false;
 };
 
 struct Ask {
@@ -103,6 +107,13 @@ std::string where(const lang::SourceRange& r) {
 
 // Notes after a run error: enough to locate it, not a listing of the whole model.
 constexpr size_t kMaxNotes = 8;
+// Two times closer than this (relative to max(1, |t|)) are one: an output time that close to
+// an instant is that instant's row (IDA cannot step a distance of a few ulps anyway).
+constexpr double kSameTime = 1e-12;
+// The root filter (interval_phase): a root of an atom that started on its boundary
+// (kBoundaryTolerance, evaluator.h) within this relative time of the start is its value
+// catching up with its right limit, not an event.
+constexpr double kCatchUpTime = 1e-9;
 
 struct Engine::Impl {
   Model& model;
@@ -116,8 +127,7 @@ struct Engine::Impl {
   std::vector<Persistent> persistent;
   std::vector<Watcher> watchers;
   std::multimap<double, Job> timers;
-  std::set<Atom> zero_atoms;  // roots that caused the current point
-  std::set<Atom> last_fired;  // the roots that caused the last point (for the next interval)
+  std::map<Atom, RootAtom> zero_atoms;  // the roots that caused the current point
   std::vector<lang::SourceRange> recent_guards;
   long local_counter = 0;
 
@@ -156,10 +166,9 @@ struct Engine::Impl {
   std::function<double(const Expr&, const Env&)> slope_fn = [this](const Expr& e, const Env& en) {
     return slope(e, en);
   };
-  EvalContext ctx() {
-    return EvalContext{model, &natives,    t,
-                       false, &zero_atoms, zero_atoms.empty() ? nullptr : &slope_fn};
-  }
+  // At an instant a comparison is judged on the values there: a root's own atom is exactly
+  // on its boundary (so `>=` holds and `>` does not); right limits are judged separately.
+  EvalContext ctx() { return EvalContext{model, &natives, t, false, &zero_atoms, nullptr}; }
   size_t nvars() const { return model.vars.size(); }
 
   // ------------------------------------------------------------------ expanding agents
@@ -225,24 +234,11 @@ struct Engine::Impl {
         break;
       }
       case NodeKind::kNew: {
-        auto env = std::make_shared<Env>();
-        env->self = job.env->self;
-        env->parent = job.env;
-        ++local_counter;
+        bool made = false;
+        EnvPtr env = local_env(job, &made);
         for (const auto& d : n.declarators) {
-          if (d.array_size) throw RunError(d.range, "not supported yet: arrays in 'new'");
-          Variable v;
-          v.path = fmt::format("{}#{}.{}", job.env->self ? job.env->self->path : "", local_counter,
-                               d.name);
-          v.local = true;
-          v.type = n.type.base == lang::BaseType::kBool  ? lang::TypeKind::kBool
-                   : n.type.base == lang::BaseType::kInt ? lang::TypeKind::kInt
-                                                         : lang::TypeKind::kReal;
-          v.has_derivative = true;  // a local keeps its value unless needed (like a state)
-          v.decl = d.range;
-          int id = model.add_var(std::move(v));
-          env->locals[d.name] = Binding::variable(id);
-          if (d.init) eqs.push_back({d.init.get(), env, d.init->range, id});
+          const Binding& b = env->locals.at(d.name);
+          if (d.init) eqs.push_back({d.init.get(), env, d.init->range, b.var});
         }
         expand({n.body.get(), env, job.scope});
         break;
@@ -255,16 +251,70 @@ struct Engine::Impl {
     }
   }
 
+  // The environments an agent makes for its body (`new` locals, `forall` indexes) are made
+  // once per (agent, environment, index) and reused each time the agent runs again (under
+  // always, at every instant and in every interval): the same local variable keeps its slot,
+  // so the model does not grow and a recurring mode is found in the cache. Dropped when
+  // their scope is aborted.
+  struct ChildEnv {
+    EnvPtr env;
+    ScopePtr scope;
+  };
+  std::map<std::tuple<const Node*, const Env*, long long>, ChildEnv> child_envs;
+
+  EnvPtr child_env(const Job& job, long long index, bool* made) {
+    auto key = std::make_tuple(job.node, job.env.get(), index);
+    auto it = child_envs.find(key);
+    if (it != child_envs.end()) {
+      *made = false;
+      return it->second.env;
+    }
+    auto env = std::make_shared<Env>();
+    env->self = job.env->self;
+    env->parent = job.env;
+    child_envs.emplace(key, ChildEnv{env, job.scope});
+    *made = true;
+    return env;
+  }
+
+  void drop_dead_child_envs() {
+    std::erase_if(child_envs, [](const auto& kv) { return !alive(kv.second.scope); });
+  }
+
+  // The locals of a `new`: fresh variables the first time, the same ones after.
+  EnvPtr local_env(const Job& job, bool* made) {
+    const Node& n = *job.node;
+    EnvPtr cenv = child_env(job, 0, made);
+    if (!*made) return cenv;
+    auto* env = const_cast<Env*>(cenv.get());  // ours: just made, not yet shared
+    for (const auto& d : n.declarators) {
+      if (d.array_size) throw RunError(d.range, "not supported yet: arrays in 'new'");
+      Variable v;
+      v.path = fmt::format("{}#{}.{}", job.env->self ? job.env->self->path : "", ++local_counter,
+                           d.name);
+      v.local = true;
+      v.type = n.type.base == lang::BaseType::kBool  ? lang::TypeKind::kBool
+               : n.type.base == lang::BaseType::kInt ? lang::TypeKind::kInt
+                                                     : lang::TypeKind::kReal;
+      // A state exactly when the checker saw it differentiated, as for `var`.
+      v.has_derivative = v.type == lang::TypeKind::kReal && model.checked != nullptr &&
+                         model.checked->differentiated.count(&d) > 0;
+      v.decl = d.range;
+      int id = model.add_var(std::move(v));
+      env->locals[d.name] = Binding::variable(id);
+    }
+    return cenv;
+  }
+
   // The body of `forall i in lo..hi do A`, once per index, with i bound.
   void for_each_index(const Job& job, const std::function<void(const Job&)>& f) {
     const Node& n = *job.node;
     auto c = ctx();
     double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
     for (double i = lo; i <= hi; i += 1.0) {
-      auto env = std::make_shared<Env>();
-      env->self = job.env->self;
-      env->parent = job.env;
-      env->locals[n.name] = Binding::constant(i);
+      bool made = false;
+      EnvPtr env = child_env(job, static_cast<long long>(i), &made);
+      if (made) const_cast<Env*>(env.get())->locals[n.name] = Binding::constant(i);
       f({n.body.get(), env, job.scope});
     }
   }
@@ -602,12 +652,15 @@ struct Engine::Impl {
 
   // The value each bool tell in `bools` gives its variable (1 or 0), -1 for a bool no tell
   // mentions. Two tells that disagree are an error at the second.
-  std::vector<double> told_bool_values() {
+  // At the start of an interval (`right_limit`) comparisons on their boundary are judged on
+  // the right limit, as the interval's guards are.
+  std::vector<double> told_bool_values(bool right_limit = false) {
     std::vector<double> next(nvars(), -1.0);
     for (const auto& b : bools) {
       double v = 1.0;
       if (b.value) {
-        auto c = ctx();
+        EvalContext c =
+            right_limit ? EvalContext{model, &natives, t, false, nullptr, &slope_fn, true} : ctx();
         v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
       }
       if (b.negate) v = 1.0 - v;
@@ -749,6 +802,7 @@ struct Engine::Impl {
       if (p.since < t && alive(p.job.scope)) due.push_back(p.job);
     }
     std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
+    drop_dead_child_envs();
     for (const auto& j : due) {
       if (alive(j.scope)) expand(j);
     }
@@ -785,8 +839,9 @@ struct Engine::Impl {
         Watcher& w = watchers[i];
         if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
         auto c = ctx();
-        bool now = eval_bool(*w.cond, *w.env, c);
-        if (now && (w.kind == Watcher::kWhen || !w.last)) {
+        bool now = w.pending || eval_bool(*w.cond, *w.env, c);
+        if (now && (w.pending || w.kind == Watcher::kWhen || !w.last)) {
+          w.pending = false;
           w.fired_now = true;
           if (w.kind == Watcher::kWhen) w.done = true;
           recent_guards.push_back(w.cond->range);
@@ -825,18 +880,25 @@ struct Engine::Impl {
       }
     }
     for (const auto& p : prints) do_print(p);
+    // Edges are judged at the instant and on its right limit (docs/semantics.md, "Edges"):
+    // a condition false at the instant and true right after it fires its watcher at an
+    // instant of its own at the same time; `watching` aborts when either holds.
     for (auto& w : watchers) {
       if (!alive(w.scope) || w.done) continue;
       auto c = ctx();
       bool now = eval_bool(*w.cond, *w.env, c);
-      if (w.kind == Watcher::kWatching && now) {
-        w.target->aborted = true;
-        w.done = true;
+      bool right = guard_right(*w.cond, *w.env);
+      if (w.kind == Watcher::kWatching) {
+        if (now || right) {
+          w.target->aborted = true;
+          w.done = true;
+        }
+        continue;
       }
-      if (w.kind == Watcher::kEvery) w.last = now;
+      if (right && !now && !w.fired_now) w.pending = true;
+      if (w.kind == Watcher::kEvery) w.last = right;
     }
     std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
-    last_fired = zero_atoms;
     zero_atoms.clear();
     std::vector<int> changed;
     for (size_t i = 0; i < nvars(); ++i) {
@@ -846,6 +908,7 @@ struct Engine::Impl {
     }
     rec.event(t, cause, changed, model);
     rec.row(t, model, false);
+    advance_output_past(t);  // the point's rows stand for an output time that falls on it
   }
 
   // Zeno guard: `zeno_points` point phases in a row, each within `zeno_window` seconds of
@@ -879,9 +942,9 @@ struct Engine::Impl {
   // accumulation point t* = t + d r / (1 - r); when t* comes before the end, the model is
   // Zeno there, and integrating on would only meet rounding error.
   std::map<Atom, std::vector<double>> firings;
-  void check_accumulation(const std::set<Atom>& fired) {
+  void check_accumulation(const std::map<Atom, int>& fired) {
     constexpr size_t kGaps = 20;
-    for (const auto& a : fired) {
+    for (const auto& [a, direction] : fired) {
       auto& v = firings[a];
       v.push_back(t);
       if (v.size() > kGaps + 2) v.erase(v.begin());
@@ -944,7 +1007,9 @@ struct Engine::Impl {
     const Node& n = *job.node;
     auto atoms_of = [&](const Expr& g) {
       parts.envs.push_back(job.env);
-      for_each_atom(g, [&](const Expr& a) { parts.atoms.push_back({&a, job.env.get()}); });
+      for_each_atom(g, model.checked, [&](const Expr& a) {
+        parts.atoms.push_back({&a, job.env.get()});
+      });
     };
     switch (n.kind) {
       case NodeKind::kTell: {
@@ -989,8 +1054,15 @@ struct Engine::Impl {
       case NodeKind::kForall:
         for_each_index(job, [&](const Job& body) { collect(body, parts); });
         return;
+      case NodeKind::kNew: {
+        // The same locals as at the instants (a `new` under always keeps its variables).
+        bool made = false;
+        EnvPtr env = local_env(job, &made);
+        collect({n.body.get(), env, job.scope}, parts);
+        return;
+      }
       default:
-        return;  // wait and new act at points only
+        return;  // wait acts at points only
     }
   }
 
@@ -1223,13 +1295,26 @@ struct Engine::Impl {
     }
   }
 
-  double next_output(double from) const {
-    double k = std::floor(from / opt.dt + 1e-9) + 1.0;
-    return k * opt.dt;
+  // Output times are k * dt for whole k (never accumulated, never t + dt): the next one is
+  // the first strictly after `from`. Computed from an integer so that it always advances,
+  // however large t / dt is.
+  long long output_k = 1;
+  double output_time(long long k) const { return static_cast<double>(k) * opt.dt; }
+  void advance_output_past(double from) {
+    double target = from + kSameTime * std::max(1.0, std::abs(from));
+    double kd = std::floor(target / opt.dt);
+    // Past 2^62 output steps there is no next output time before the end of any run.
+    if (!(kd < 4.6e18)) {
+      output_k = std::numeric_limits<long long>::max() / 2;
+      return;
+    }
+    long long k = std::max(0LL, static_cast<long long>(kd));
+    while (output_time(k) <= target) ++k;
+    output_k = std::max(output_k, k);
   }
 
   // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
-  std::set<Atom> interval_phase(double stop) {
+  std::map<Atom, int> interval_phase(double stop) {
     ++stats.intervals;
     for (auto& v : model.vars) v.left = v.value;
     // Closed world within the interval too: a plain bool holds only while an active
@@ -1242,7 +1327,7 @@ struct Engine::Impl {
       }
       bools.clear();
       for (const auto& [e, env] : parts.bool_tells) bool_tell(*e, env, false);
-      std::vector<double> next = told_bool_values();
+      std::vector<double> next = told_bool_values(true);
       bool changed = false;
       for (size_t i = 0; i < nvars(); ++i) {
         Variable& v = model.vars[i];
@@ -1263,7 +1348,9 @@ struct Engine::Impl {
     for (const auto& w : watchers) {
       if (alive(w.scope) && !w.done) {
         parts.envs.push_back(w.env);
-        for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
+        for_each_atom(*w.cond, model.checked, [&](const Expr& a) {
+          parts.atoms.push_back({&a, w.env.get()});
+        });
       }
     }
     zero_atoms.clear();
@@ -1317,26 +1404,42 @@ struct Engine::Impl {
     }
     ida.set_stop_time(stop);
 
-    // An atom that starts on its boundary (a guard that just fired, e.g. y = 0 after a
-    // bounce) may sit a rounding error on the wrong side of it; its first root right after
-    // the start is the value catching up with its right limit, not a change of the guard.
-    // A root that just fired can leave its atom a rounding error on the wrong side of the
-    // boundary (y = -1e-16 right after a bounce, moving up): its first crossing back is the
-    // value catching up with its right limit, not a change of the guard; skip it once.
+    // Root filter. An atom that starts on its boundary (a guard that just fired: y = 0
+    // after a bounce) can sit a rounding error on the wrong side of it (y = -1e-16, moving
+    // up); IDA then reports a crossing right after the start that is only the value
+    // catching up with its right limit. Such a root is ignored when all of these hold: the
+    // atom starts within kBoundaryTolerance of zero, moving towards the other side, and the
+    // root comes within kCatchUpTime of the start. Any other root is real (the sawtooth's
+    // `c >= 0.5` starts at c - 0.5 = -0.5: its next root is a real event).
+    const double t0 = t;
     std::vector<int> catch_up(mode.atoms.size(), 0);
     for (size_t k = 0; k < mode.atoms.size(); ++k) {
       EvalContext c{model, &natives, t, false, nullptr, nullptr};
       const Expr& a = *mode.atoms[k].first;
-      double g0 = eval(*a.a, *mode.atoms[k].second, c) - eval(*a.b, *mode.atoms[k].second, c);
+      double lhs = eval(*a.a, *mode.atoms[k].second, c);
+      double rhs = eval(*a.b, *mode.atoms[k].second, c);
+      double g0 = lhs - rhs;
       double s0 = slope(a, *mode.atoms[k].second);
-      if (last_fired.count(mode.atoms[k]) && g0 != 0.0 && s0 != 0.0 && (g0 < 0) != (s0 < 0)) {
+      double tol = kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs));
+      if (g0 != 0.0 && std::abs(g0) <= tol && s0 != 0.0 && (g0 < 0) != (s0 < 0)) {
         catch_up[k] = s0 > 0 ? 1 : -1;
       }
     }
-    std::set<Atom> fired;
+    const double catch_up_until = t0 + kCatchUpTime * (1.0 + std::abs(t0));
+    std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction
     try {
       while (true) {
-        double tout = std::min(next_output(t), stop);
+        double tout = std::min(output_time(output_k), stop);
+        if (tout - t <= kSameTime * std::max(1.0, std::abs(t))) {
+          // Within rounding of an output time (or of the stop): that row is this one.
+          if (tout >= stop) {
+            t = stop;
+            break;
+          }
+          rec.row(t, model, false);
+          ++output_k;
+          continue;
+        }
         auto r = ida.advance(tout);
         copy_back();
         t = ida.t();
@@ -1344,22 +1447,23 @@ struct Engine::Impl {
           bool real = false;
           for (size_t k = 0; k < r.roots.size(); ++k) {
             if (r.roots[k] == 0) continue;
-            if (catch_up[k] != 0 && r.roots[k] == catch_up[k]) {
+            if (catch_up[k] != 0 && r.roots[k] == catch_up[k] && t <= catch_up_until) {
               catch_up[k] = 0;
               continue;
             }
             catch_up[k] = 0;
-            fired.insert(mode.atoms[k]);
+            fired[mode.atoms[k]] = r.roots[k];
             real = true;
           }
-          if (!real) continue;
-          break;
+          if (real) break;
+          if (t < tout) continue;  // only catch-up roots: go on to the output time
         }
         if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
           t = stop;
           break;
         }
         rec.row(t, model, false);
+        ++output_k;
       }
     } catch (const solver::IdaError& e) {
       auto s = ida.stats();
@@ -1396,6 +1500,22 @@ struct Engine::Impl {
 
   // ------------------------------------------------------------------ the run
 
+  // Watchers whose condition turned true right after the last instant fire now, at
+  // instants of their own at the same time (the Zeno guard bounds a chain of them).
+  void edges_right_after() {
+    auto pending = [&] {
+      return std::any_of(watchers.begin(), watchers.end(),
+                         [](const Watcher& w) { return w.pending && !w.done && alive(w.scope); });
+    };
+    while (pending()) {
+      std::string cause = "right limit of";
+      for (const auto& w : watchers) {
+        if (w.pending) cause += " " + where(w.cond->range);
+      }
+      point_phase({}, cause);
+    }
+  }
+
   void run() {
     rec.begin(model);
     std::vector<Job> due;
@@ -1406,10 +1526,13 @@ struct Engine::Impl {
     }
     for (const auto& task : model.initial) due.push_back({task.node, task.env, nullptr});
     point_phase(due, "start", initial_eqs);
+    edges_right_after();
     while (t < opt.t_end) {
+      // A wait whose scope was aborted (by watching) makes no instant.
+      std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });
       double stop = opt.t_end;
       if (!timers.empty()) stop = std::min(stop, timers.begin()->first);
-      std::set<Atom> fired;
+      std::map<Atom, int> fired;
       // An interval shorter than rounding (a tiny --until or wait) is a step in time only.
       if (stop - t <= 1e-14 * std::max(1.0, std::abs(t))) {
         t = stop;
@@ -1420,9 +1543,14 @@ struct Engine::Impl {
       std::string cause;
       if (!fired.empty()) {
         check_accumulation(fired);
-        zero_atoms = fired;
+        zero_atoms.clear();
+        for (const auto& [a, direction] : fired) {
+          EvalContext c{model, &natives, t, false, nullptr, nullptr};
+          zero_atoms[a] = {eval(*a.first->a, *a.second, c) - eval(*a.first->b, *a.second, c),
+                           direction};
+        }
         cause = "root of ";
-        for (const auto& a : fired) cause += where(a.first->range) + " ";
+        for (const auto& [a, direction] : fired) cause += where(a.first->range) + " ";
       } else if (t >= opt.t_end && (timers.empty() || timers.begin()->first > t)) {
         rec.row(t, model, false);
         break;
@@ -1434,6 +1562,7 @@ struct Engine::Impl {
         timers.erase(timers.begin());
       }
       point_phase(now, cause);
+      edges_right_after();
     }
     rec.end();
   }

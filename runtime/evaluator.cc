@@ -177,6 +177,11 @@ Ref resolve(const Expr& e, const Env& env, EvalContext& ctx) {
 }
 
 bool is_bool(const Expr& e, const Env& env, EvalContext& ctx) {
+  // The checker typed every expression it saw: use that, not a guess from the syntax.
+  if (ctx.model.checked != nullptr) {
+    lang::TypeKind k = ctx.model.checked->type_of(e);
+    if (k != lang::TypeKind::kError) return k == lang::TypeKind::kBool;
+  }
   switch (e.kind) {
     case ExprKind::kBool:
       return true;
@@ -262,14 +267,23 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       }
       double a = eval(*e.a, env, ctx);
       double b = eval(*e.b, env, ctx);
-      bool zero = ctx.zero_atoms != nullptr && ctx.zero_atoms->count({&e, &env}) > 0;
-      double d = zero ? 0.0 : a - b;
+      double d = a - b;
+      if (ctx.zero_atoms != nullptr) {
+        auto z = ctx.zero_atoms->find({&e, &env});
+        if (z != ctx.zero_atoms->end() && d == z->second.g) {
+          bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
+          d = equality ? 0.0 : static_cast<double>(z->second.direction);
+        }
+      }
       // On the boundary, judge by the right limit: at the start of an interval every
       // comparison; at a root-triggered point only inequalities (an equality guard holds
       // for the root's own function).
+      // On the right limit, a comparison on its boundary (within kBoundaryTolerance, the
+      // rounding a reset or a located root leaves) is judged by the sign of dg/dt.
       bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
-      if (d == 0.0 && ctx.right_slope != nullptr && e.binary_op >= BinaryOp::kEq &&
-          (!equality || ctx.slope_for_equality)) {
+      if (ctx.right_slope != nullptr && e.binary_op >= BinaryOp::kEq &&
+          e.binary_op <= BinaryOp::kGe && (!equality || ctx.slope_for_equality) &&
+          std::abs(d) <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b))) {
         d = (*ctx.right_slope)(e, env);
       }
       switch (e.binary_op) {
@@ -539,23 +553,30 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
   return pool.zero();
 }
 
-void for_each_atom(const Expr& e, const std::function<void(const Expr&)>& f) {
+void for_each_atom(const Expr& e, const lang::CheckResult* types,
+                   const std::function<void(const Expr&)>& f) {
+  auto bool_operand = [&](const Expr& x) {
+    return types != nullptr && types->type_of(x) == lang::TypeKind::kBool;
+  };
   switch (e.kind) {
     case ExprKind::kBinary:
-      if (e.binary_op == BinaryOp::kAnd || e.binary_op == BinaryOp::kOr) {
-        for_each_atom(*e.a, f);
-        for_each_atom(*e.b, f);
+      if (e.binary_op == BinaryOp::kAnd || e.binary_op == BinaryOp::kOr ||
+          ((e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe) &&
+           (bool_operand(*e.a) || bool_operand(*e.b)))) {
+        // `flag = x > 1` and `p == (x < 0)` compare truth values: the atoms are inside.
+        for_each_atom(*e.a, types, f);
+        for_each_atom(*e.b, types, f);
       } else if (e.binary_op >= BinaryOp::kEq) {
         f(e);
       }
       break;
     case ExprKind::kUnary:
-      if (e.unary_op == UnaryOp::kNot) for_each_atom(*e.a, f);
+      if (e.unary_op == UnaryOp::kNot) for_each_atom(*e.a, types, f);
       break;
     case ExprKind::kConditional:
-      for_each_atom(*e.a, f);
-      for_each_atom(*e.b, f);
-      for_each_atom(*e.c, f);
+      for_each_atom(*e.a, types, f);
+      for_each_atom(*e.b, types, f);
+      for_each_atom(*e.c, types, f);
       break;
     default:
       break;

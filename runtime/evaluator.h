@@ -30,16 +30,30 @@ struct Ref {
   const Binding* binding = nullptr;
 };
 
+/// A comparison whose g = a - b is within this relative distance of zero is on its boundary
+/// when judged on a right limit (rounding after a reset is ~1e-16 relative; IDA locates a
+/// root to ~1e-13 in time, which leaves g ~ slope * 1e-13).
+constexpr double kBoundaryTolerance = 1e-10;
+
 /// An atom of a guard (a comparison) in one environment: the identity of a root function.
 using Atom = std::pair<const lang::Expr*, const Env*>;
+/// A root that caused the current instant: g = a - b at the root, and the direction of the
+/// crossing (+1 increasing, -1 decreasing).
+struct RootAtom {
+  double g = 0.0;
+  int direction = 0;
+};
 
 struct EvalContext {
   const Model& model;
   const NativeRegistry* natives = nullptr;
   double t = 0.0;
   bool constant_only = false;  // parameters and array sizes: no variables allowed
-  /// Comparisons whose root just fired: they hold with equality (their g is exactly 0).
-  const std::set<Atom>* zero_atoms = nullptr;
+  /// Comparisons whose root just fired: while g = a - b still has exactly its value at the
+  /// root (nothing at the instant changed what it reads), the atom is judged as the root
+  /// left it: an equality holds, an inequality by the direction IDA saw g cross (increasing:
+  /// g > 0 and g >= 0 hold). Once a reset changes g, it is judged on its value.
+  const std::map<Atom, RootAtom>* zero_atoms = nullptr;
   /// When set, a comparison exactly on its boundary is judged by the sign this returns
   /// (dg/dt along the trajectory): guards are judged on the right limit.
   const std::function<double(const lang::Expr&, const Env&)>* right_slope = nullptr;
@@ -72,6 +86,8 @@ struct LowerContext {
 solver::ExprId lower(const lang::Expr& e, const Env& env, LowerContext& ctx);
 
 /// Calls `f` for each comparison atom of a bool guard (the candidates for root functions).
-void for_each_atom(const lang::Expr& e, const std::function<void(const lang::Expr&)>& f);
+/// Bool equalities (`flag = x > 1`) are looked into, by the checker's types.
+void for_each_atom(const lang::Expr& e, const lang::CheckResult* types,
+                   const std::function<void(const lang::Expr&)>& f);
 
 }  // namespace hcc::runtime

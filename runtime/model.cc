@@ -45,7 +45,7 @@ class Instantiator {
       : model_(m), checked_(c), overrides_(o), natives_(n) {}
 
   void run(const lang::Compilation& comp) {
-    mark_derivatives(comp);
+    model_.checked = &checked_;
     auto root = std::make_unique<Instance>();
     model_.root = root.get();
     model_.instances.push_back(std::move(root));
@@ -72,33 +72,6 @@ class Instantiator {
   }
 
  private:
-  // Variables that appear differentiated anywhere are states (a static property).
-  void mark_derivatives(const lang::Compilation& comp) {
-    std::function<void(const lang::Expr&)> ex = [&](const lang::Expr& e) {
-      if (e.kind == lang::ExprKind::kDerivative) {
-        const lang::Expr* x = e.a.get();
-        while (x->kind == lang::ExprKind::kIndex) x = x->a.get();
-        derived_names_.insert(
-            x->kind == lang::ExprKind::kMember || x->kind == lang::ExprKind::kName ? x->text : "");
-      }
-      for (const auto* c : {e.a.get(), e.b.get(), e.c.get()}) {
-        if (c) ex(*c);
-      }
-      for (const auto& a : e.args) ex(*a.value);
-    };
-    std::function<void(const lang::Node&)> nd = [&](const lang::Node& n) {
-      if (n.expr) ex(*n.expr);
-      if (n.expr2) ex(*n.expr2);
-      for (const auto& i : n.items) nd(*i);
-      if (n.body) nd(*n.body);
-      if (n.else_body) nd(*n.else_body);
-      if (n.block) nd(*n.block);
-    };
-    for (const auto& prog : comp.programs) {
-      for (const auto& item : prog.items) nd(*item);
-    }
-  }
-
   double constant(const lang::Expr& e, const Env& env) {
     EvalContext ctx{model_, nullptr, 0.0, true, nullptr};
     return eval(e, env, ctx);
@@ -128,8 +101,9 @@ class Instantiator {
       default:
         v.type = lang::TypeKind::kReal;
     }
+    // A state exactly when the checker saw this declaration differentiated (not a name).
     v.has_derivative =
-        v.type == lang::TypeKind::kReal && !v.discrete && derived_names_.count(d.name) > 0;
+        v.type == lang::TypeKind::kReal && !v.discrete && checked_.differentiated.count(&d) > 0;
     v.decl = d.range;
     return model_.add_var(std::move(v));
   }
@@ -304,7 +278,6 @@ class Instantiator {
   const lang::CheckResult& checked_;
   const std::map<std::string, double>& overrides_;
   const NativeRegistry* natives_;
-  std::set<std::string> derived_names_;
   std::set<std::string> used_overrides_;
   std::set<std::string> params_seen_;
 };

@@ -103,6 +103,9 @@ struct Task {
 };
 
 struct Model {
+  /// What the checker learned (expression types, differentiated declarations); it outlives
+  /// the model (the driver keeps both).
+  const lang::CheckResult* checked = nullptr;
   std::vector<Variable> vars;
   std::vector<std::unique_ptr<Instance>> instances;
   Instance* root = nullptr;
