@@ -121,9 +121,10 @@ int run_model(const RunOptions& o, std::ostream& out, std::ostream& err) {
   if (o.stats) {
     const auto& s = engine.stats();
     err << fmt::format(
-        "hcc: {} point phases, {} intervals, {} modes compiled, {} IDA steps, {} "
+        "hcc: {} point phases ({} attempts), {} intervals, {} modes compiled, {} IDA steps, {} "
         "residual evaluations\n",
-        s.point_phases, s.intervals, s.modes_compiled, s.ida_steps, s.residual_evals);
+        s.point_phases, s.instant_attempts, s.intervals, s.modes_compiled, s.ida_steps,
+        s.residual_evals);
   }
   return code;
 }

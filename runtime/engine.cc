@@ -75,6 +75,7 @@ struct Ask {
   ScopePtr scope;
   bool fired = false;
   bool default_fired = false;
+  bool skipped = false;  // the search assumed its guard holds at quiescence
 };
 
 struct Equation {
@@ -107,6 +108,9 @@ std::string where(const lang::SourceRange& r) {
 
 // Notes after a run error: enough to locate it, not a listing of the whole model.
 constexpr size_t kMaxNotes = 8;
+// The search over the defaults of one instant (point_phase) stops after this many attempts:
+// each is a full replay of the instant, and independent defaults need one attempt in all.
+constexpr int kMaxDefaultAttempts = 64;
 // Two times closer than this (relative to max(1, |t|)) are one: an output time that close to
 // an instant is that instant's row (IDA cannot step a distance of a few ulps anyway).
 constexpr double kSameTime = 1e-12;
@@ -778,14 +782,10 @@ struct Engine::Impl {
     out << line << "\n";
   }
 
-  // One instant: runs `due` plus the persistent agents, to a fixed point.
-  void point_phase(std::vector<Job> due, const std::string& cause,
-                   const std::vector<Equation>& extra = {}) {
-    ++stats.point_phases;
-    check_zeno();
-    for (auto& v : model.vars) v.left = v.value;
-    first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
-    rec.row(t, model, true);
+  // One attempt at the instant from its start (see point_phase): expand what is due, then
+  // solve, call, ask, watch and take defaults to a fixed point. Throws when the point it
+  // reaches is inconsistent (a paradox, an over-determined system, ...).
+  void attempt_instant(const std::vector<Job>& due, const std::vector<Equation>& extra) {
     eqs.clear();
     bools.clear();
     asks.clear();
@@ -798,15 +798,9 @@ struct Engine::Impl {
         eqs.push_back(q);
       }
     }
-    for (auto& p : persistent) {
-      if (p.since < t && alive(p.job.scope)) due.push_back(p.job);
-    }
-    std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
-    drop_dead_child_envs();
     for (const auto& j : due) {
       if (alive(j.scope)) expand(j);
     }
-    for (auto& w : watchers) w.fired_now = false;
     for (int guard = 0;; ++guard) {
       if (guard > 100000)
         throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
@@ -855,9 +849,14 @@ struct Engine::Impl {
       for (size_t i = 0; i < asks.size(); ++i) {
         Ask& a = asks[i];
         bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
-        if (!has_default || a.fired || a.default_fired) continue;
+        if (!has_default || a.fired || a.default_fired || a.skipped) continue;
         auto c = ctx();
         if (!eval_bool(*a.node->expr, *a.env, c)) {
+          if (!decide_default(a)) {
+            a.skipped = true;  // assumed to hold at quiescence (checked below)
+            progress = true;
+            break;
+          }
           a.default_fired = true;
           const Node* body =
               a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
@@ -872,12 +871,355 @@ struct Engine::Impl {
     if (incomplete) throw *incomplete;
     for (const auto& a : asks) {
       auto c = ctx();
-      if (a.default_fired && eval_bool(*a.node->expr, *a.env, c)) {
+      bool holds = eval_bool(*a.node->expr, *a.env, c);
+      if (a.default_fired && holds) {
         throw RunError(a.node->expr->range,
                        fmt::format("paradox at t = {}: the default of this condition fired because "
                                    "it did not hold, and then it held",
                                    t));
       }
+      if (a.skipped && !holds) {
+        throw RunError(a.node->expr->range,
+                       fmt::format("paradox at t = {}: this condition was assumed to hold (so its "
+                                   "default did not fire), and then it did not",
+                                   t));
+      }
+    }
+  }
+
+  // ------------------------------------------------------------------ defaults (Default cc)
+  //
+  // A default (`if c then A else B`, `unless c then B`) fires B when c is not entailed at
+  // quiescence. A choice of defaults stands only if the quiescent point it leads to is
+  // consistent with its assumptions: every default that fired still does not entail its
+  // guard, and every default assumed to be entailed (skipped) does entail it. The instant
+  // is a search over these choices: each attempt replays the instant from its start with a
+  // list of decisions (fire or skip, in the order the defaults come up); a default can be
+  // skipped only if something else in the instant could still make its guard hold (its
+  // guard reads a variable that a body not yet run, or a method call, could tell). The
+  // result must be the only consistent point: none is a paradox, several an ambiguity,
+  // both errors naming the defaults. The order in which defaults come up (textual) decides
+  // only how the search proceeds, never which result stands.
+
+  // The mutable state an attempt at the instant changes, to replay it from the start.
+  struct InstantSnapshot {
+    std::vector<Persistent> persistent;
+    std::vector<Watcher> watchers;
+    std::multimap<double, Job> timers;
+    std::vector<Variable> vars;
+    std::map<std::tuple<const Node*, const Env*, long long>, ChildEnv> child_envs;
+    long local_counter = 0;
+    size_t recent_guards = 0;
+  };
+  InstantSnapshot snapshot() const {
+    return {persistent,          watchers, timers, model.vars, child_envs, local_counter,
+            recent_guards.size()};
+  }
+  void restore(const InstantSnapshot& s) {
+    persistent = s.persistent;
+    watchers = s.watchers;
+    timers = s.timers;
+    model.vars = s.vars;
+    child_envs = s.child_envs;
+    local_counter = s.local_counter;
+    if (recent_guards.size() > s.recent_guards) recent_guards.resize(s.recent_guards);
+  }
+
+  // One decision of the search: the default, what was chosen, and whether skipping it is
+  // worth trying.
+  struct DefaultDecision {
+    const Node* node;
+    const Env* env;
+    bool fire;
+    bool can_skip;
+  };
+  std::vector<DefaultDecision> decisions_made;  // this attempt's, in order
+  const std::vector<DefaultDecision>* decisions_given = nullptr;
+
+  // The variables an expression mentions at this instant, conservatively: an element of an
+  // array whose index is not a constant stands for the whole array; prev(x) is fixed at the
+  // instant, so it does not count. False when something cannot be resolved (unknown).
+  bool mentioned_vars(const Expr& e, const Env& env, std::set<int>& vars_out) {
+    auto c = ctx();
+    switch (e.kind) {
+      case ExprKind::kName:
+      case ExprKind::kMember: {
+        try {
+          Ref r = resolve(e, env, c);
+          if (r.kind == Ref::kVar) vars_out.insert(r.var);
+          if (r.kind == Ref::kVarArray && r.binding)
+            vars_out.insert(r.binding->vars.begin(), r.binding->vars.end());
+          if (r.kind == Ref::kVar || r.kind == Ref::kVarArray || r.kind == Ref::kConst ||
+              r.kind == Ref::kTime || r.kind == Ref::kObject)
+            return e.kind == ExprKind::kName || mentioned_vars(*e.a, env, vars_out);
+        } catch (const RunError&) {
+        }
+        return e.kind == ExprKind::kName && e.text == "time";
+      }
+      case ExprKind::kIndex: {
+        try {
+          Ref base = resolve(*e.a, env, c);
+          if (base.kind == Ref::kVarArray && base.binding) {
+            vars_out.insert(base.binding->vars.begin(), base.binding->vars.end());
+            return mentioned_vars(*e.b, env, vars_out);
+          }
+        } catch (const RunError&) {
+        }
+        return false;
+      }
+      case ExprKind::kCall:
+        if (e.a->kind == ExprKind::kName && e.a->text == "prev") return true;
+        break;
+      case ExprKind::kSum:
+        return false;
+      default:
+        break;
+    }
+    bool known = true;
+    for (const auto* x : {e.a.get(), e.b.get(), e.c.get()}) {
+      if (x && !(e.kind == ExprKind::kCall && x == e.a.get()))
+        known = mentioned_vars(*x, env, vars_out) && known;
+    }
+    for (const auto& arg : e.args) known = mentioned_vars(*arg.value, env, vars_out) && known;
+    return known;
+  }
+
+  // The variables a body could tell (every branch, nested agents, the bodies of the methods
+  // it calls). False when that cannot be known (a native method, calls nested too deeply).
+  bool body_tells(const Node& n, const EnvPtr& env, std::set<int>& vars_out, int depth = 0) {
+    constexpr int kMaxCallDepth = 16;
+    if (depth > kMaxCallDepth) return false;
+    auto scratch = [&](const std::string& name) {
+      auto e = std::make_shared<Env>();
+      e->self = env->self;
+      e->parent = env;
+      e->locals[name] = Binding::constant(0.0);  // fresh locals and indexes: not variables
+      return e;
+    };
+    switch (n.kind) {
+      case NodeKind::kTell: {
+        const Expr& e = *n.expr;
+        if (e.kind != ExprKind::kCall) {
+          // An equation can change any real it mentions; a bool only through a bool tell.
+          std::set<int> mentioned;
+          bool known = mentioned_vars(e, *env, mentioned);
+          bool bool_tell = !is_equation(e, *env);
+          for (int v : mentioned) {
+            if (bool_tell || model.vars[static_cast<size_t>(v)].type != lang::TypeKind::kBool)
+              vars_out.insert(v);
+          }
+          return known;
+        }
+        if (e.a->kind == ExprKind::kName && (e.a->text == "print" || e.a->text == "error"))
+          return true;
+        auto c = ctx();
+        Ref m;
+        try {
+          m = resolve(*e.a, *env, c);
+        } catch (const RunError&) {
+          return false;
+        }
+        if (m.kind != Ref::kMethod || m.binding == nullptr || m.binding->node == nullptr)
+          return false;
+        const Node& method = *m.binding->node;
+        auto menv = std::make_shared<Env>();
+        menv->self = m.object;
+        for (const auto& p : method.params) menv->locals[p.name] = Binding::constant(0.0);
+        return body_tells(*method.block, menv, vars_out, depth + 1);
+      }
+      case NodeKind::kNew: {
+        EnvPtr cur = env;
+        for (const auto& d : n.declarators) {
+          auto e = std::make_shared<Env>();
+          e->self = cur->self;
+          e->parent = cur;
+          e->locals[d.name] = Binding::constant(0.0);
+          cur = e;
+        }
+        return body_tells(*n.body, cur, vars_out, depth);
+      }
+      case NodeKind::kForall:
+        return body_tells(*n.body, scratch(n.name), vars_out, depth);
+      default:
+        break;
+    }
+    bool known = true;
+    for (const auto& i : n.items) known = body_tells(*i, env, vars_out, depth) && known;
+    if (n.body) known = body_tells(*n.body, env, vars_out, depth) && known;
+    if (n.else_body) known = body_tells(*n.else_body, env, vars_out, depth) && known;
+    return known;
+  }
+
+  // Could something not yet run at this instant make the guard of `a` hold? At a default
+  // decision every ask, watcher and call that could run has run; what is left are the
+  // other defaults' bodies, and the asks and watchers those could enable in turn. So: the
+  // variables the unfired defaults' bodies tell, closed over the asks and watchers whose
+  // guards read them, must meet the variables the guard of `a` reads.
+  bool guard_could_change(const Ask& a) {
+    std::set<int> reads;
+    bool reads_known = mentioned_vars(*a.node->expr, *a.env, reads);
+    if (reads_known && reads.empty()) return false;
+    std::set<int> told;
+    bool told_known = true;
+    auto default_body = [](const Ask& x) {
+      return x.node->kind == NodeKind::kUnless ? x.node->body.get() : x.node->else_body.get();
+    };
+    for (const auto& other : asks) {
+      if (&other == &a || other.fired || other.default_fired || other.skipped) continue;
+      if (const Node* b = default_body(other))
+        told_known = body_tells(*b, other.env, told) && told_known;
+    }
+    // Close over the asks and watchers that what is told could enable.
+    std::vector<std::pair<const Node*, EnvPtr>> waiting;  // (body, env) not yet enabled
+    std::vector<std::set<int>> waiting_reads;
+    std::vector<bool> waiting_known;
+    auto add_waiting = [&](const Expr& guard, const Node* body, const EnvPtr& env) {
+      std::set<int> r;
+      bool known = mentioned_vars(guard, *env, r);
+      waiting.push_back({body, env});
+      waiting_reads.push_back(std::move(r));
+      waiting_known.push_back(known);
+    };
+    for (const auto& other : asks) {
+      if (&other == &a || other.fired || other.default_fired ||
+          other.node->kind == NodeKind::kUnless)
+        continue;
+      add_waiting(*other.node->expr, other.node->body.get(), other.env);
+    }
+    for (const auto& w : watchers) {
+      if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
+      add_waiting(*w.cond, w.body, w.env);
+    }
+    std::vector<bool> enabled(waiting.size(), false);
+    for (bool grew = true; grew && told_known;) {
+      grew = false;
+      for (size_t k = 0; k < waiting.size(); ++k) {
+        if (enabled[k]) continue;
+        bool meets = !waiting_known[k] && !told.empty();
+        for (int v : waiting_reads[k]) meets = meets || told.count(v) > 0;
+        if (!meets) continue;
+        enabled[k] = true;
+        grew = true;
+        told_known = body_tells(*waiting[k].first, waiting[k].second, told) && told_known;
+      }
+    }
+    if (!told_known) return true;
+    if (!reads_known) return !told.empty();
+    for (int v : reads) {
+      if (told.count(v)) return true;
+    }
+    return false;
+  }
+
+  // The next default decision: the given one when replaying, else fire.
+  bool decide_default(const Ask& a) {
+    size_t k = decisions_made.size();
+    bool fire = true;
+    if (decisions_given != nullptr && k < decisions_given->size()) {
+      fire = (*decisions_given)[k].fire;
+    }
+    decisions_made.push_back({a.node, a.env.get(), fire, fire && guard_could_change(a)});
+    return fire;
+  }
+
+  // ------------------------------------------------------------------ point phase
+
+  // One instant: runs `due` plus the persistent agents, to a fixed point, searching over
+  // the defaults' choices (above).
+  void point_phase(std::vector<Job> due, const std::string& cause,
+                   const std::vector<Equation>& extra = {}) {
+    ++stats.point_phases;
+    check_zeno();
+    for (auto& v : model.vars) v.left = v.value;
+    first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
+    rec.row(t, model, true);
+    for (auto& p : persistent) {
+      if (p.since < t && alive(p.job.scope)) due.push_back(p.job);
+    }
+    std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
+    drop_dead_child_envs();
+    for (auto& w : watchers) w.fired_now = false;
+
+    InstantSnapshot start = snapshot();
+    std::vector<DefaultDecision> given;
+    struct Found {
+      std::vector<DefaultDecision> decisions;
+      std::vector<double> values;
+    };
+    std::vector<Found> found;
+    std::optional<RunError> first_error;
+    int attempts = 0;
+    bool last_stands = false;  // the state now is that of found[0]
+    while (true) {
+      if (attempts > 0) restore(start);
+      ++attempts;
+      ++stats.instant_attempts;
+      decisions_made.clear();
+      decisions_given = &given;
+      bool consistent = false;
+      try {
+        attempt_instant(due, extra);
+        consistent = true;
+      } catch (const RunError& e) {
+        if (!first_error) first_error = e;
+      }
+      decisions_given = nullptr;
+      last_stands = false;
+      if (consistent) {
+        std::vector<double> values;
+        for (const auto& v : model.vars) values.push_back(v.value);
+        bool same = false;
+        for (const auto& f : found) same = same || f.values == values;
+        if (!same) found.push_back({decisions_made, std::move(values)});
+        last_stands =
+            found[0].values.size() == nvars() &&
+            std::equal(found[0].values.begin(), found[0].values.end(), model.vars.begin(),
+                       model.vars.end(), [](double x, const Variable& v) { return x == v.value; });
+      }
+      // The next choice, depth first: the last decision that fired and can be skipped is
+      // skipped, and everything after it decided afresh.
+      std::vector<DefaultDecision> next = decisions_made;
+      while (!next.empty() && !(next.back().fire && next.back().can_skip)) next.pop_back();
+      if (next.empty() || found.size() > 1) break;
+      if (attempts >= kMaxDefaultAttempts) {
+        throw RunError(next.back().node->expr->range,
+                       fmt::format("at t = {}: the defaults of this instant have more than {} "
+                                   "combinations to search; not supported yet: a model whose "
+                                   "defaults depend on each other this much",
+                                   t, kMaxDefaultAttempts));
+      }
+      next.back().fire = false;
+      given = std::move(next);
+    }
+    if (found.size() > 1) {
+      RunError err(found[0].decisions.empty() ? lang::SourceRange{}
+                                              : found[0].decisions[0].node->expr->range,
+                   fmt::format("at t = {}: the defaults of this instant allow more than one "
+                               "consistent outcome, so the model does not say what happens",
+                               t));
+      for (size_t k = 0; k < 2; ++k) {
+        for (const auto& d : found[k].decisions) {
+          err.notes.push_back(
+              {d.node->expr->range, fmt::format("outcome {}: {}", k + 1,
+                                                d.fire ? "this condition does not hold, so its "
+                                                         "default fires"
+                                                       : "this condition holds")});
+        }
+      }
+      throw err;
+    }
+    if (found.empty()) {
+      if (first_error) throw *first_error;
+      throw RunError({}, fmt::format("at t = {}: no consistent choice of defaults", t));
+    }
+    if (!last_stands) {
+      // The last attempt is not the one that stands: replay the one that does.
+      restore(start);
+      given = found[0].decisions;
+      decisions_made.clear();
+      decisions_given = &given;
+      attempt_instant(due, extra);
+      decisions_given = nullptr;
     }
     for (const auto& p : prints) do_print(p);
     // Edges are judged at the instant and on its right limit (docs/semantics.md, "Edges"):

@@ -52,6 +52,7 @@ struct EngineStats {
   long modes_compiled = 0;
   long ida_steps = 0;
   long residual_evals = 0;
+  long instant_attempts = 0;  // replays of instants while searching the defaults' choices
 };
 
 class Engine {
