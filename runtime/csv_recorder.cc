@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <iterator>
 #include <ostream>
 
 namespace hcc::runtime {
@@ -30,8 +32,23 @@ bool glob_match(const std::string& pattern, const std::string& path) {
 CsvRecorder::CsvRecorder(std::ostream& csv, std::ostream* events, std::vector<std::string> patterns)
     : csv_(csv), events_(events), patterns_(std::move(patterns)) {}
 
+namespace {
+
+// Shortest round-trip form (fmt's `{}`); `+ 0.0` turns -0 into 0 (a solver's -0 is noise
+// to a reader).
+void put_number(fmt::memory_buffer& b, double v) {
+  fmt::format_to(std::back_inserter(b), "{}", v + 0.0);
+}
+
+void write(std::ostream& os, const fmt::memory_buffer& b) {
+  os.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+}  // namespace
+
 void CsvRecorder::begin(const Model& model) {
-  csv_ << "time";
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "time");
   for (size_t i = 0; i < model.vars.size(); ++i) {
     const Variable& v = model.vars[i];
     if (v.local) continue;
@@ -39,9 +56,10 @@ void CsvRecorder::begin(const Model& model) {
     for (const auto& p : patterns_) keep = keep || glob_match(p, v.path);
     if (!keep) continue;
     columns_.push_back(static_cast<int>(i));
-    csv_ << "," << v.path;
+    fmt::format_to(std::back_inserter(b), ",{}", v.path);
   }
-  csv_ << "\n";
+  b.push_back('\n');
+  write(csv_, b);
   if (events_) *events_ << "time,cause,changed\n";
 }
 
@@ -50,11 +68,14 @@ void CsvRecorder::row(double t, const Model& model, bool left_limit) {
   if (left_limit && last_t_ < 0) return;
   // A step row exactly at a point's time is the same as the point's left-limit row.
   if (!left_limit && last_t_ == t && !last_left_) return;
-  csv_ << fmt::format("{:.17g}", t);
-  // `+ 0.0` turns -0 into 0 (a solver's -0 is noise to a reader).
-  for (int i : columns_)
-    csv_ << fmt::format(",{:.17g}", model.vars[static_cast<size_t>(i)].value + 0.0);
-  csv_ << "\n";
+  fmt::memory_buffer b;
+  put_number(b, t);
+  for (int i : columns_) {
+    b.push_back(',');
+    put_number(b, model.vars[static_cast<size_t>(i)].value);
+  }
+  b.push_back('\n');
+  write(csv_, b);
   last_t_ = t;
   last_left_ = left_limit;
 }
@@ -62,15 +83,24 @@ void CsvRecorder::row(double t, const Model& model, bool left_limit) {
 void CsvRecorder::event(double t, const std::string& cause, const std::vector<int>& changed,
                         const Model& model) {
   if (!events_) return;
-  std::string list;
+  fmt::memory_buffer list;
   for (int i : changed) {
     const Variable& v = model.vars[static_cast<size_t>(i)];
-    list +=
-        fmt::format("{}{}: {:.10g} -> {:.10g}", list.empty() ? "" : "; ", v.path, v.left, v.value);
+    // Only real changes: not 0 -> -0, not NaN -> NaN.
+    if (v.left == v.value || (std::isnan(v.left) && std::isnan(v.value))) continue;
+    if (list.size() > 0) fmt::format_to(std::back_inserter(list), "; ");
+    fmt::format_to(std::back_inserter(list), "{}: ", v.path);
+    put_number(list, v.left);
+    fmt::format_to(std::back_inserter(list), " -> ");
+    put_number(list, v.value);
   }
   std::string c = cause;
   while (!c.empty() && c.back() == ' ') c.pop_back();
-  *events_ << fmt::format("{:.17g},\"{}\",\"{}\"\n", t, c, list);
+  fmt::memory_buffer b;
+  put_number(b, t);
+  fmt::format_to(std::back_inserter(b), ",\"{}\",\"{}\"\n", c,
+                 std::string_view(list.data(), list.size()));
+  write(*events_, b);
 }
 
 void CsvRecorder::end() {

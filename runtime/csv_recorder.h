@@ -3,7 +3,10 @@
 // Rows are written as they come (streamed, never held), so a run that fails keeps
 // everything up to the failure. CSV: `time,<dotted paths>`; a row at every output step
 // and two rows at each point phase (the left limit, then the new value); bools as 0/1;
-// numbers with 17 significant digits so values survive a round trip.
+// numbers in the shortest form that reads back as the same double (`0.03`, not
+// `0.029999999999999999`), never `-0`. Each row (and each events line) is formatted into
+// one buffer and written with one call, so an output that stops mid-run ends in whole
+// rows.
 #pragma once
 
 #include <fstream>
