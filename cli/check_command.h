@@ -13,6 +13,10 @@
 
 namespace hcc::cli {
 
+/// The most --max-errors allows: beyond it a report is too long to read anyway, and the
+/// diagnostics of a large broken file stay bounded in memory.
+inline constexpr int kMaxErrorsLimit = 100000;
+
 struct CheckOptions {
   std::vector<std::string> files;
   std::vector<std::string> include_dirs;
