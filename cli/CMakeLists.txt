@@ -1,10 +1,12 @@
 # hcc: the driver, the only target that links every layer.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-add_library(hcc_cli STATIC check_command.cc run_command.cc progress_recorder.cc plot_command.cc)
+find_package(Threads REQUIRED)
+add_library(hcc_cli STATIC check_command.cc run_command.cc progress_recorder.cc plot_command.cc
+  number_option.cc output_file.cc run_guard.cc)
 target_include_directories(hcc_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_cli PUBLIC hcc_stdlib hcc_runtime hcc_lang CLI11::CLI11 fmt::fmt
-  PkgConfig::CAIRO)
+  PkgConfig::CAIRO Threads::Threads)
 target_compile_definitions(hcc_cli PRIVATE HCC_LIBRARY_DIR="${HCC_SOURCE_LIBRARY_DIR}")
 hcc_warnings(hcc_cli)
 

@@ -1,12 +1,16 @@
 // hcc: the HybridCC command-line driver. The one place that knows every layer: it
 // registers the standard library's natives and dispatches subcommands.
+#include <fcntl.h>
 #include <fmt/format.h>
-#include <CLI/CLI.hpp>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
+#include <cerrno>
 #include <iostream>
 
 #include "cli/check_command.h"
 #include "cli/exit_codes.h"
+#include "cli/number_option.h"
 #include "cli/plot_command.h"
 #include "cli/run_command.h"
 
@@ -14,8 +18,25 @@
 #define HCC_VERSION "0.0.0"
 #endif
 
+namespace {
+
+// A standard descriptor that was closed (`hcc run ... >&-`) would be reused by the next
+// open(), and the CSV would become "standard output". Hold each closed one with /dev/null
+// opened read-only: writes to it fail (EBADF), so they are reported, not silently lost.
+void hold_closed_std_fds() {
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
+      int got = open("/dev/null", O_RDONLY);
+      if (got >= 0 && got != fd) close(got);
+    }
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace hcc::cli;
+  hold_closed_std_fds();
   CLI::App app{"hcc: the HybridCC hybrid constraint language interpreter", "hcc"};
   app.set_version_flag("--version", std::string("hcc ") + HCC_VERSION);
   app.require_subcommand(1);
@@ -25,7 +46,8 @@ int main(int argc, char** argv) {
   check_cmd->add_option("files", check.files, "Model files (.hcc)")->required();
   check_cmd->add_option("-I,--include", check.include_dirs, "Extra folder to search for imports");
   check_cmd->add_option("--max-errors", check.max_errors, "Stop after this many errors")
-      ->check(CLI::Range(1, 100000))
+      ->check(whole_number())
+      ->check(CLI::Range(1, kMaxErrorsLimit))
       ->default_val(20);
   check_cmd->add_flag("--dump-ast", check.dump_ast, "Print the main file's syntax tree");
   check_cmd->add_flag("-q,--quiet", check.quiet, "Print nothing for valid files");
@@ -33,22 +55,38 @@ int main(int argc, char** argv) {
   RunOptions run;
   auto* run_cmd = app.add_subcommand("run", "Check and simulate a model, writing a CSV");
   run_cmd->add_option("file", run.file, "Model file (.hcc)")->required();
-  run_cmd->add_option("--until", run.until, "End time of the run (s)")->required();
-  run_cmd->add_option("--dt", run.dt, "Output step (s); default: until/100");
+  run_cmd->add_option("--until", run.until, "End time of the run (s)")
+      ->required()
+      ->check(decimal_number());
+  auto* dt_opt = run_cmd->add_option("--dt", run.dt, "Output step (s); default: until/100")
+                     ->check(decimal_number());
+  run_cmd
+      ->add_option("--max-rows", run.max_rows, "Most output rows (until/dt) allowed; default 1e7")
+      ->check(decimal_number());
   run_cmd->add_option("--out", run.out, "CSV file ('-' for standard output); default: FILE.csv");
-  run_cmd->add_option("--events", run.events, "Write the events log (CSV) to this file");
+  run_cmd->add_option("--events", run.events,
+                      "Write the events log (CSV) to this file ('-' for standard output)");
   run_cmd->add_option("--record", run.record, "Record only paths matching this glob (repeatable)");
   run_cmd->add_option("--param", run.params, "Override a parameter: path=value (repeatable)");
   run_cmd->add_option("-I,--include", run.include_dirs, "Extra folder to search for imports");
-  run_cmd->add_option("--rtol", run.rtol, "Relative tolerance of IDA")->default_val(1e-6);
-  run_cmd->add_option("--atol", run.atol, "Absolute tolerance of IDA")->default_val(1e-8);
+  run_cmd->add_option("--rtol", run.rtol, "Relative tolerance of IDA")
+      ->check(decimal_number())
+      ->default_val(1e-6);
+  run_cmd->add_option("--atol", run.atol, "Absolute tolerance of IDA")
+      ->check(decimal_number())
+      ->default_val(1e-8);
   run_cmd
       ->add_option("--zeno-points", run.zeno_points,
                    "Zeno guard: this many point phases in a row, each within --zeno-window of "
                    "the last, stop the run")
+      ->check(whole_number())
       ->default_val(50);
-  run_cmd->add_option("--zeno-window", run.zeno_window, "Zeno guard window (s)")->default_val(1e-8);
+  run_cmd->add_option("--zeno-window", run.zeno_window, "Zeno guard window (s)")
+      ->check(decimal_number())
+      ->default_val(1e-8);
   run_cmd->add_option("--max-errors", run.max_errors, "Stop after this many model errors")
+      ->check(whole_number())
+      ->check(CLI::Range(1, kMaxErrorsLimit))
       ->default_val(20);
   run_cmd->add_flag("--stats", run.stats, "Print solver statistics on standard error");
 
@@ -67,8 +105,12 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--xlabel", plot.xlabel, "x axis label (default: the first --x)");
   plot_cmd->add_option("--ylabel", plot.ylabel, "y axis label (default: the first --y)");
   plot_cmd->add_flag("--equal", plot.equal_aspect, "Equal scale on both axes");
-  plot_cmd->add_option("--width", plot.width, "Width (points / pixels)")->capture_default_str();
-  plot_cmd->add_option("--height", plot.height, "Height (points / pixels)")->capture_default_str();
+  plot_cmd->add_option("--width", plot.width, "Width (points / pixels)")
+      ->check(whole_number())
+      ->capture_default_str();
+  plot_cmd->add_option("--height", plot.height, "Height (points / pixels)")
+      ->check(whole_number())
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -82,9 +124,10 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitUsage;
   }
+  run.dt_given = dt_opt->count() > 0;
 
   if (check_cmd->parsed()) return run_check(check, std::cout, std::cerr);
-  if (run_cmd->parsed()) return run_model(run, std::cout, std::cerr);
+  if (run_cmd->parsed()) return run_model(run, std::cerr);
   if (plot_cmd->parsed()) return run_plot(plot, std::cerr);
   return kExitUsage;
 }

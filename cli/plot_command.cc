@@ -15,13 +15,15 @@
 #include <ostream>
 #include <sstream>
 
+#include "cli/exit_codes.h"
+
 namespace hcc::cli {
 
 namespace {
 
-constexpr int kUsage = 64;
-constexpr int kNoInput = 66;
-constexpr int kCantCreate = 73;
+constexpr int kUsage = kExitUsage;
+constexpr int kNoInput = kExitNoInput;
+constexpr int kCantCreate = kExitCantCreate;
 
 struct Table {
   std::vector<std::string> columns;

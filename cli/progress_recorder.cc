@@ -34,6 +34,10 @@ void ProgressRecorder::row(double t, const runtime::Model& m, bool left) {
 
 void ProgressRecorder::end() {
   inner_.end();
+  clear_bar();
+}
+
+void ProgressRecorder::clear_bar() {
   if (drawn_) {
     std::fputs("\r\033[K", stderr);
     std::fflush(stderr);

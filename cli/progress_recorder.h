@@ -19,6 +19,8 @@ class ProgressRecorder : public runtime::Recorder {
     inner_.event(t, cause, changed, m);
   }
   void end() override;
+  /// Erases the bar if it is drawn (also when the run stopped by an exception).
+  void clear_bar();
 
  private:
   runtime::Recorder& inner_;

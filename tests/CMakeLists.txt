@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_subdirectory(conformance)
+add_subdirectory(cli)
 add_subdirectory(unit/lang)
 add_subdirectory(unit/stdlib)
 add_subdirectory(unit/terrain)

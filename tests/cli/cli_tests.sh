@@ -1,0 +1,364 @@
+#!/usr/bin/env bash
+# Tests of the `hcc` command line as a user meets it: exit codes, messages, the files it
+# writes and refuses to write, signals. Usage: cli_tests.sh HCC CASE (ctest runs one case
+# per test; tests/cli/CMakeLists.txt lists the `case_*` functions below). Needs only bash
+# and coreutils (no python). Every case runs in a fresh temporary folder.
+set -u
+
+HCC=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+CASE=$2
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+cd "$WORK" || exit 1
+
+fail() {
+  echo "FAIL ($CASE): $*"
+  for f in out.txt err.txt; do
+    [ -f "$f" ] && { echo "--- $f"; head -c 2000 "$f"; }
+  done
+  exit 1
+}
+
+# run WANT_EXIT hcc-args...: runs hcc with stdout in out.txt, stderr in err.txt.
+run() {
+  local want=$1
+  shift
+  "$HCC" "$@" >out.txt 2>err.txt
+  local got=$?
+  [ "$got" -eq "$want" ] || fail "hcc $* exited $got, expected $want"
+}
+
+# err_has TEXT: stderr of the last run contains TEXT (a fixed string).
+err_has() { grep -qF -- "$1" err.txt || fail "stderr lacks '$1'"; }
+
+# whole_rows FILE: every line has as many fields as the header (no torn row), and the
+# file ends with a newline.
+whole_rows() {
+  [ -s "$1" ] || fail "$1 is empty"
+  [ "$(tail -c 1 "$1" | od -An -c | tr -d ' ')" = '\n' ] || fail "$1 does not end in a newline"
+  local bad
+  bad=$(awk -F, 'NR == 1 { n = NF } NF != n { print NR ": " $0; exit }' "$1")
+  [ -z "$bad" ] || fail "$1: a row with the wrong number of fields: $bad"
+}
+
+ball() {
+  cat >ball.hcc <<'M'
+class Ball(h0 = 1.0, e = 0.7, g = 9.81) {
+  var y = h0, v = 0;
+  always { y' = v, v' = -g },
+  always if (y = 0 && prev(v) < 0) then v = -e * prev(v)
+}
+Ball b;
+M
+}
+
+# A model that runs until it is stopped: rows every --dt, for as long as --until says.
+long_model() {
+  cat >long.hcc <<'M'
+var x = 0;
+always x' = 1
+M
+}
+
+# --- 1. --max-errors must be at least 1 (0 used to switch the checker off: a crash).
+case_max_errors_range() {
+  echo 'class A(p) { var v; } A a;' >a.hcc
+  for v in 0 -1 100001 2.5 0x10; do
+    run 64 run a.hcc --until 1 --out x.csv --max-errors "$v"
+    err_has "--max-errors"
+    run 64 check a.hcc --max-errors "$v"
+  done
+  [ ! -e x.csv ] || fail "x.csv written although the command line was rejected"
+  run 65 run a.hcc --until 1 --out x.csv --max-errors 1
+}
+
+# --- 2. write failures are errors (exit 74) that say what and why.
+case_write_dev_full() {
+  ball
+  run 74 run ball.hcc --until 1 --out /dev/full
+  err_has "cannot write '/dev/full': No space left on device"
+  run 74 run ball.hcc --until 1 --out x.csv --events /dev/full
+  err_has "cannot write '/dev/full': No space left on device"
+}
+
+case_write_closed_stdout() {
+  ball
+  "$HCC" run ball.hcc --until 1 --out - >&- 2>err.txt
+  local got=$?
+  [ $got -eq 74 ] || fail "closed stdout: exit $got, expected 74"
+  err_has "cannot write standard output: Bad file descriptor"
+  # The CSV on a file and a closed stdout: the file must not become standard output.
+  printf 'var x = 0;\nalways x'"'"' = 1,\nprint("hello")\n' >p.hcc
+  "$HCC" run p.hcc --until 1 --out p.csv >&- 2>err.txt
+  got=$?
+  [ $got -eq 74 ] || fail "print to a closed stdout: exit $got, expected 74"
+  grep -q hello p.csv && fail "print output landed in the CSV"
+  whole_rows p.csv
+}
+
+case_write_broken_pipe() {
+  long_model
+  "$HCC" run long.hcc --until 1e6 --dt 1e-3 --max-rows 1e9 --out - 2>err.txt | head -n 3 >out.txt
+  local got=${PIPESTATUS[0]}
+  [ "$got" -eq 74 ] || fail "a closed pipe: exit $got, expected 74"
+  err_has "cannot write standard output: Broken pipe"
+}
+
+# A full file system, simulated by a file size limit (write() fails with EFBIG after a
+# partial write): the rows written before stay, whole.
+case_write_file_too_large() {
+  long_model
+  (
+    trap '' XFSZ
+    ulimit -f 8 # 8 KiB
+    exec "$HCC" run long.hcc --until 100 --dt 1e-3 --out big.csv 2>err.txt
+  )
+  local got=$?
+  [ $got -eq 74 ] || fail "file size limit: exit $got, expected 74"
+  err_has "cannot write 'big.csv': File too large"
+  whole_rows big.csv
+  [ "$(wc -l <big.csv)" -gt 100 ] || fail "the rows written before the failure are gone"
+  # The events log too (one event per wait, many of them).
+  printf 'var c = 0;\ndiscrete int n = 0;\nalways c'"'"' = 1,\nalways if (prev(c) >= 0.001) then { c = 0, n = prev(n) + 1 }\n' >ev.hcc
+  rm -f big.csv
+  (
+    trap '' XFSZ
+    ulimit -f 8
+    exec "$HCC" run ev.hcc --until 100 --dt 10 --out small.csv --events big.csv 2>err.txt
+  )
+  got=$?
+  [ $got -eq 74 ] || fail "file size limit on the events log: exit $got, expected 74"
+  err_has "cannot write 'big.csv': File too large"
+  whole_rows big.csv
+}
+
+# --- 3. signals: the CSV ends in a whole row, the message says when, exit 128 + N.
+interrupt_with() {
+  local sig=$1 want=$2
+  long_model
+  rm -f long.csv
+  "$HCC" run long.hcc --until 1e6 --dt 1e-3 --max-rows 1e9 --out long.csv 2>err.txt &
+  local pid=$!
+  sleep 1
+  kill -s "$sig" $pid
+  local i=0
+  while kill -0 $pid 2>/dev/null && [ $i -lt 100 ]; do
+    sleep 0.1
+    i=$((i + 1))
+  done
+  if kill -0 $pid 2>/dev/null; then
+    kill -s KILL $pid
+    fail "hcc still running 10 s after SIG$sig"
+  fi
+  wait $pid
+  local got=$?
+  [ $got -eq "$want" ] || fail "SIG$sig: exit $got, expected $want"
+  err_has "interrupted at t = "
+  err_has "(SIG$sig)"
+  whole_rows long.csv
+  [ "$(wc -l <long.csv)" -gt 10 ] || fail "SIG$sig: rows missing"
+  # The message's time is the last row's.
+  local last t
+  last=$(tail -n 1 long.csv | cut -d, -f1)
+  t=$(sed -n 's/.*interrupted at t = \([^ ]*\) .*/\1/p' err.txt)
+  [ "$last" = "$t" ] || fail "message says t = $t, the last row is at $last"
+}
+case_signal_int() { interrupt_with INT 130; }
+case_signal_term() { interrupt_with TERM 143; }
+case_signal_hup() { interrupt_with HUP 129; }
+
+# Rows reach the file while the run goes on (not only when a buffer fills or at the end):
+# the rows up to t = 1 are on disk although the run is still busy after that (at t = 1,
+# 600 oscillators start and each output step then takes many expensive IDA steps).
+case_rows_promptly() {
+  cat >slow.hcc <<'M'
+var x = 0, p[300], q[300];
+discrete real w = 0;
+forall i in 0..299 do { p[i] = 0, q[i] = 1 },
+always x' = 1,
+always forall i in 0..299 do { p[i]' = w * q[i], q[i]' = -w * p[i] },
+wait 1 do w = 1e4
+M
+  "$HCC" run slow.hcc --until 1e6 --dt 0.01 --max-rows 1e9 --record x --out slow.csv 2>err.txt &
+  local pid=$!
+  # Poll (a sanitizer build is slow); a buffer that holds the rows never gets there.
+  local lines=0 i=0
+  while [ $i -lt 100 ]; do
+    sleep 0.2
+    lines=$(wc -l <slow.csv)
+    [ "$lines" -ge 101 ] && break
+    i=$((i + 1))
+  done
+  kill -s KILL $pid
+  wait $pid 2>/dev/null
+  [ "$lines" -ge 101 ] || fail "only $lines lines on disk 20 s into the run (want the 100 rows up to t = 1)"
+}
+
+# --- 4. outputs never destroy inputs.
+case_never_overwrite_inputs() {
+  ball
+  cp ball.hcc model.csv
+  cp ball.hcc keep.hcc
+  # The default output name of model.csv is model.csv itself.
+  run 64 run model.csv --until 1
+  err_has "refusing"
+  cmp -s model.csv keep.hcc || fail "model.csv was changed"
+  run 64 run ball.hcc --until 1 --out ball.hcc
+  cmp -s ball.hcc keep.hcc || fail "ball.hcc was changed by --out"
+  run 64 run ball.hcc --until 1 --out ./ball.hcc
+  run 64 run ball.hcc --until 1 --out x.csv --events ball.hcc
+  cmp -s ball.hcc keep.hcc || fail "ball.hcc was changed by --events"
+  [ ! -e x.csv ] || fail "x.csv created although the run was refused"
+  ln -s ball.hcc link.csv
+  run 64 run ball.hcc --until 1 --out link.csv
+  ln ball.hcc hard.csv
+  run 64 run ball.hcc --until 1 --out hard.csv
+  cmp -s ball.hcc keep.hcc || fail "ball.hcc was changed through a link"
+  # An imported file.
+  mkdir lib
+  printf 'class K(k = 1) { var z = k; }\n' >lib/k.hcc
+  cp lib/k.hcc k.keep
+  printf 'import "lib/k.hcc";\nK q;\n' >main.hcc
+  run 64 run main.hcc --until 1 --out lib/k.hcc
+  cmp -s lib/k.hcc k.keep || fail "the imported file was changed"
+  # Standard output appended to the model.
+  "$HCC" run ball.hcc --until 1 --out - >>ball.hcc 2>err.txt
+  [ $? -eq 64 ] || fail "--out - >> model: not refused"
+  cmp -s ball.hcc keep.hcc || fail "ball.hcc was changed through standard output"
+  run 0 run ball.hcc --until 1 --out ok.csv
+  whole_rows ok.csv
+}
+
+case_distinct_outputs() {
+  ball
+  run 64 run ball.hcc --until 1 --out same.csv --events same.csv
+  run 64 run ball.hcc --until 1 --out same.csv --events ./same.csv
+  echo old >same.csv
+  ln same.csv other.csv
+  run 64 run ball.hcc --until 1 --out same.csv --events other.csv
+  [ "$(cat same.csv)" = old ] || fail "same.csv changed"
+  run 64 run ball.hcc --until 1 --out - --events -
+  # A bad --events path must not truncate --out first.
+  echo keep >out.csv
+  run 64 run ball.hcc --until 1 --out out.csv --events no/such/dir/ev.csv
+  err_has "cannot write 'no/such/dir/ev.csv': No such file or directory"
+  [ "$(cat out.csv)" = keep ] || fail "out.csv was truncated before the --events failure"
+  rm -f new.csv
+  run 64 run ball.hcc --until 1 --out new.csv --events no/such/dir/ev.csv
+  [ ! -e new.csv ] || fail "new.csv left behind by a refused run"
+}
+
+# --- 5. every numeric option is validated (exit 64, the rule in the message).
+case_validate_numbers() {
+  ball
+  local bad=(
+    "--until inf" "--until nan" "--until 1e999" "--until 0" "--until -1" "--until 0x10"
+    "--dt 1e-300" "--dt 0" "--dt -0.1" "--dt nan" "--dt inf"
+    "--rtol -1" "--rtol nan" "--rtol 10" "--rtol 1e-20" "--rtol 0 --atol 0"
+    "--atol -1" "--atol inf" "--zeno-points 0" "--zeno-points -3" "--zeno-window 0"
+    "--zeno-window nan" "--zeno-window 5" "--max-rows 0" "--max-rows 1.5" "--max-rows 1e13"
+    "--param b.h0=nan" "--param b.h0=inf" "--param b.h0=1e999" "--param b.h0=0x10"
+    "--param b.h0=1e-999" "--param b.h0=" "--param b.h0=2x"
+  )
+  for args in "${bad[@]}"; do
+    local opt=${args%% *}
+    # shellcheck disable=SC2086
+    if [[ $args == --until* ]]; then
+      run 64 run ball.hcc --out x.csv $args
+    else
+      run 64 run ball.hcc --until 1 --out x.csv $args
+    fi
+    err_has "$opt"
+    [ ! -e x.csv ] || fail "x.csv written for $args"
+  done
+  # The row cap: until/dt rows, raised by --max-rows.
+  run 64 run ball.hcc --until 1 --dt 0.1 --max-rows 5 --out x.csv
+  err_has "--max-rows"
+  run 0 run ball.hcc --until 1 --dt 0.1 --max-rows 10 --out x.csv
+  run 0 run ball.hcc --until 1 --dt 1e-4 --out x.csv
+  run 0 run ball.hcc --until 1 --param b.h0=2.5e0 --rtol 0 --atol 1e-9 --out x.csv
+  [ "$(sed -n 2p x.csv | cut -d, -f2)" = 2.5 ] || fail "--param b.h0=2.5e0 not applied"
+  # plot's numbers
+  run 0 run ball.hcc --until 1 --out p.csv
+  for v in 0x200 1e3 abc 50; do
+    run 64 plot p.csv --x time --y b.y --out p.svg --width "$v"
+  done
+  run 0 plot p.csv --x time --y b.y --out p.svg --width 300 --height 200
+}
+
+# --- 6. '-' is standard output for --events too.
+case_events_dash() {
+  ball
+  run 0 run ball.hcc --until 1 --out x.csv --events -
+  [ ! -e ./- ] || fail "a file named '-' was created"
+  [ "$(head -n 1 out.txt)" = "time,cause,changed" ] || fail "the events log is not on stdout"
+  grep -q '"root of ' out.txt || fail "no impact in the events log"
+}
+
+# --- 7. print lines go to stderr when the CSV is on stdout.
+case_print_with_csv_on_stdout() {
+  printf 'var x = 0;\nalways x'"'"' = 1,\nprint("hello", 42)\n' >p.hcc
+  run 0 run p.hcc --until 1 --out -
+  grep -q hello out.txt && fail "a print line inside the CSV on stdout"
+  err_has "hello 42"
+  whole_rows out.txt
+  run 0 run p.hcc --until 1 --out x.csv
+  grep -qx "hello 42" out.txt || fail "print output not on stdout when the CSV is a file"
+  run 0 run p.hcc --until 1 --out x.csv --events -
+  grep -q hello out.txt && fail "a print line inside the events log on stdout"
+  err_has "hello 42"
+}
+
+# --- 8. the events log: no -0, changes visible.
+case_events_values() {
+  cat >ev.hcc <<'M'
+discrete real a = 0.1122189109, b = 1, c = 0.5;
+wait 1 do { a = prev(a) + 1e-15, b = -0.0 * prev(b), c = -prev(c) },
+wait 2 do c = -0.0
+M
+  run 0 run ev.hcc --until 3 --out x.csv --events ev.csv
+  grep -Eq '(^|[ ,;>"])-0([^.0-9]|$)' ev.csv && fail "'-0' in the events log: $(cat ev.csv)"
+  grep -Eq '(^|[ ,;>"])-0([^.0-9]|$)' x.csv && fail "'-0' in the CSV: $(cat x.csv)"
+  # Each listed change shows two different numbers.
+  local same
+  same=$(grep -oE '[a-z]+: [^ ;"]+ -> [^ ;"]+' ev.csv | awk '$2 == $4')
+  [ -z "$same" ] || fail "a change that is no change: $same"
+  # 0.1122189109 + 1e-15 in doubles, shortest form (Python's repr gives the same).
+  grep -qF 'a: 0.1122189109 -> 0.112218910900001' ev.csv || fail "a's change not shown exactly: $(cat ev.csv)"
+  grep -qF 'b: 1 -> 0' ev.csv || fail "b's change missing"
+  grep -qF 'c: 0.5 -> -0.5' ev.csv || fail "c's change missing"
+  # At t = 2, c goes from -0.5 to 0.
+  grep -q '^2,' ev.csv || fail "no event at t = 2"
+}
+
+# --- 9. CSV numbers in shortest round-trip form.
+case_csv_shortest() {
+  printf 'var x = 0.1, y = 1e-7;\nalways { x'"'"' = 0, y'"'"' = 0 }\n' >c.hcc
+  run 0 run c.hcc --until 0.3 --dt 0.03 --out c.csv
+  [ "$(head -n 1 c.csv)" = "time,x,y" ] || fail "header: $(head -n 1 c.csv)"
+  [ "$(sed -n 2p c.csv)" = "0,0.1,1e-07" ] || fail "row 1: $(sed -n 2p c.csv)"
+  [ "$(sed -n 3p c.csv)" = "0.03,0.1,1e-07" ] || fail "row 2: $(sed -n 3p c.csv)"
+  whole_rows c.csv
+}
+
+# The README shows exactly what `hcc run examples/bouncing_ball.hcc ...` prints.
+case_readme_example() {
+  run 0 run "$ROOT/examples/bouncing_ball.hcc" --until 3 --out ball.csv
+  awk '/^\$ head -3 ball.csv$/ { on = 1; next } on && /^```/ { exit } on { print }' \
+    "$ROOT/README.md" >readme_head.txt
+  [ "$(wc -l <readme_head.txt)" -eq 3 ] || fail "README: no 'head -3 ball.csv' block"
+  head -n 3 ball.csv | cmp -s - readme_head.txt ||
+    fail "README's head -3 differs from the output: $(head -n 3 ball.csv)"
+  local first
+  first=$(awk '/^\$ build\/release\/cli\/hcc run examples\/bouncing_ball.hcc/ { getline; print; exit }' \
+    "$ROOT/README.md")
+  [ "$(head -n 1 out.txt)" = "$first" ] || fail "README's first print line is '$first'"
+}
+
+if ! declare -F "case_$CASE" >/dev/null; then
+  echo "unknown case '$CASE'"
+  exit 2
+fi
+"case_$CASE"
+echo "ok: $CASE"
