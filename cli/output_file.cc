@@ -111,8 +111,7 @@ bool OutputFile::failed() const {
 
 std::string OutputFile::error() const {
   std::lock_guard lock(mu_);
-  std::string what = path_.empty() ? name_ : "'" + name_ + "'";
-  return "cannot write " + what + ": " + std::strerror(errno_);
+  return "cannot write " + quoted_name() + ": " + std::strerror(errno_);
 }
 
 Flusher::Flusher(std::vector<OutputFile*> outputs) : outputs_(std::move(outputs)) {

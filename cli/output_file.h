@@ -54,6 +54,8 @@ class OutputFile : public std::streambuf {
   std::string error() const;
   /// How messages name this output: the path, or "standard output".
   const std::string& name() const { return name_; }
+  /// The path in quotes, or "standard output" (as it stands in a sentence).
+  std::string quoted_name() const { return path_.empty() ? name_ : "'" + name_ + "'"; }
   bool is_open() const { return fd_ >= 0; }
   /// The device and inode of what is open; `regular()` for a regular file.
   const struct stat& identity() const { return st_; }

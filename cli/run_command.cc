@@ -157,10 +157,9 @@ int open_outputs(const RunOptions& o, const std::string& csv_path, const Checked
         std::string what = out == &outs.csv      ? "the CSV"
                            : out == &outs.events ? "the events log"
                                                  : "print output";
-        return give_up(
-            fmt::format("refusing to write {} to {}: it is the input file '{}'{}", what,
-                        out->name() == input ? "'" + input + "'" : "'" + out->name() + "'", input,
-                        out == &outs.csv && o.out.empty() ? " (give --out FILE.csv)" : ""));
+        return give_up(fmt::format(
+            "refusing to write {} to {}: it is the input file '{}'{}", what, out->quoted_name(),
+            input, out == &outs.csv && o.out.empty() ? " (give --out FILE.csv)" : ""));
       }
     }
   }
@@ -172,7 +171,7 @@ int open_outputs(const RunOptions& o, const std::string& csv_path, const Checked
         return give_up(
             fmt::format("refusing to write two outputs to one file: {} and {} are the "
                         "same file",
-                        outputs[i]->name(), outputs[j]->name()));
+                        outputs[i]->quoted_name(), outputs[j]->quoted_name()));
       }
     }
   }
