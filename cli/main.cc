@@ -61,7 +61,9 @@ int main(int argc, char** argv) {
   auto* dt_opt = run_cmd->add_option("--dt", run.dt, "Output step (s); default: until/100")
                      ->check(decimal_number());
   run_cmd
-      ->add_option("--max-rows", run.max_rows, "Most output rows (until/dt) allowed; default 1e7")
+      ->add_option(
+          "--max-rows", run.max_rows,
+          fmt::format("Most output rows (until/dt) allowed; default {:g}", kDefaultMaxRows))
       ->check(decimal_number());
   run_cmd->add_option("--out", run.out, "CSV file ('-' for standard output); default: FILE.csv");
   run_cmd->add_option("--events", run.events,

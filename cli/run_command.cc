@@ -59,6 +59,9 @@ bool parse_params(const std::vector<std::string>& in, std::map<std::string, doub
   return true;
 }
 
+// The output step: --dt, or until / 100 when it is not given.
+double output_step(const RunOptions& o) { return o.dt_given ? o.dt : o.until / 100.0; }
+
 // The range rules of the numeric options (their syntax is checked when they are parsed).
 bool validate(const RunOptions& o, std::ostream& err) {
   auto fail = [&](const std::string& rule) {
@@ -75,11 +78,12 @@ bool validate(const RunOptions& o, std::ostream& err) {
     return fail(fmt::format("--max-rows must be a whole number from 1 to {:g} (got {})",
                             kMaxRowsLimit, o.max_rows));
   }
-  if (o.dt_given && o.until / o.dt > o.max_rows) {
+  double dt = output_step(o);
+  if (o.until / dt > o.max_rows) {
     return fail(fmt::format(
-        "--until {} with --dt {} is {:.4g} output rows, more than the cap of {:g}; give a "
+        "--until {} with --dt {}{} is {:.4g} output rows, more than the cap of {:g}; give a "
         "larger --dt, or raise the cap with --max-rows N",
-        o.until, o.dt, o.until / o.dt, o.max_rows));
+        o.until, dt, o.dt_given ? "" : " (the default, until / 100)", o.until / dt, o.max_rows));
   }
   if (!(std::isfinite(o.rtol) && (o.rtol == 0.0 || (o.rtol >= kMinRtol && o.rtol <= kMaxRtol)))) {
     return fail(
@@ -198,7 +202,7 @@ const char* signal_name(int sig) {
 
 int run_model(const RunOptions& o, std::ostream& err) {
   if (!validate(o, err)) return kExitUsage;
-  double dt = o.dt_given ? o.dt : o.until / 100.0;
+  double dt = output_step(o);
   std::map<std::string, double> overrides;
   if (!parse_params(o.params, overrides, err)) return kExitUsage;
 

@@ -140,7 +140,12 @@ interrupt_with() {
   rm -f long.csv
   "$HCC" run long.hcc --until 1e6 --dt 1e-3 --max-rows 1e9 --out long.csv 2>err.txt &
   local pid=$!
-  sleep 1
+  # Signal once rows are coming (a sanitizer build starts slowly).
+  local n=0
+  while [ "$(wc -l 2>/dev/null <long.csv || echo 0)" -lt 20 ] && [ $n -lt 200 ]; do
+    sleep 0.1
+    n=$((n + 1))
+  done
   kill -s "$sig" $pid
   local i=0
   while kill -0 $pid 2>/dev/null && [ $i -lt 100 ]; do
@@ -186,7 +191,7 @@ M
   local lines=0 i=0
   while [ $i -lt 100 ]; do
     sleep 0.2
-    lines=$(wc -l <slow.csv)
+    lines=$(wc -l 2>/dev/null <slow.csv || echo 0)
     [ "$lines" -ge 101 ] && break
     i=$((i + 1))
   done
@@ -276,6 +281,8 @@ case_validate_numbers() {
   run 64 run ball.hcc --until 1 --dt 0.1 --max-rows 5 --out x.csv
   err_has "--max-rows"
   run 0 run ball.hcc --until 1 --dt 0.1 --max-rows 10 --out x.csv
+  run 64 run ball.hcc --until 1 --max-rows 50 --out x.csv
+  err_has "the default, until / 100"
   run 0 run ball.hcc --until 1 --dt 1e-4 --out x.csv
   run 0 run ball.hcc --until 1 --param b.h0=2.5e0 --rtol 0 --atol 1e-9 --out x.csv
   [ "$(sed -n 2p x.csv | cut -d, -f2)" = 2.5 ] || fail "--param b.h0=2.5e0 not applied"
