@@ -15,14 +15,14 @@ TEST(ParseDecimal, PlainDecimalNumbers) {
   EXPECT_EQ(parse_decimal("1e-3"), 0.001);
   EXPECT_EQ(parse_decimal("2.5E+2"), 250.0);
   EXPECT_EQ(parse_decimal("0"), 0.0);
-  EXPECT_EQ(parse_decimal("0.000e5"), 0.0);   // zero written with an exponent is zero
-  EXPECT_EQ(parse_decimal("1e308"), 1e308);   // the largest decade a double holds
+  EXPECT_EQ(parse_decimal("0.000e5"), 0.0);        // zero written with an exponent is zero
+  EXPECT_EQ(parse_decimal("1e308"), 1e308);        // the largest decade a double holds
   EXPECT_EQ(parse_decimal("2.3e-308"), 2.3e-308);  // still a normal double
 }
 
 TEST(ParseDecimal, RejectsWhatStrtodWouldBend) {
-  for (const char* s : {"", "-", ".", "e5", "1e", "1e+", "0x10", "0X1p3", "inf", "-inf",
-                        "nan", "NaN", "infinity", "1,5", " 1", "1 ", "2x", "--1", "1e5.5"}) {
+  for (const char* s : {"", "-", ".", "e5", "1e", "1e+", "0x10", "0X1p3", "inf", "-inf", "nan",
+                        "NaN", "infinity", "1,5", " 1", "1 ", "2x", "--1", "1e5.5"}) {
     std::string why;
     EXPECT_FALSE(parse_decimal(s, &why)) << s;
     EXPECT_NE(why.find("not a decimal number"), std::string::npos) << s;
