@@ -86,6 +86,12 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--zeno-window", run.zeno_window, "Zeno guard window (s)")
       ->check(decimal_number())
       ->default_val(1e-8);
+  run_cmd
+      ->add_option("--zeno-gap", run.zeno_gap,
+                   "Zeno guard for accumulating events: stop when a guard's firings come at "
+                   "geometrically shrinking gaps below this (s, relative to max(1, t))")
+      ->check(decimal_number())
+      ->default_val(1e-6);
   run_cmd->add_option("--max-errors", run.max_errors, "Stop after this many model errors")
       ->check(whole_number())
       ->check(CLI::Range(1, kMaxErrorsLimit))

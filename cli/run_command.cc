@@ -103,6 +103,10 @@ bool validate(const RunOptions& o, std::ostream& err) {
     return fail(fmt::format("--zeno-window must be a positive time of at most {:g} s (got {})",
                             kMaxZenoWindow, o.zeno_window));
   }
+  if (!(std::isfinite(o.zeno_gap) && o.zeno_gap > 0.0 && o.zeno_gap <= kMaxZenoGap)) {
+    return fail(fmt::format("--zeno-gap must be a positive time of at most {:g} s (got {})",
+                            kMaxZenoGap, o.zeno_gap));
+  }
   return true;
 }
 
@@ -242,6 +246,7 @@ int run_model(const RunOptions& o, std::ostream& err) {
   eo.atol = o.atol;
   eo.zeno_points = o.zeno_points;
   eo.zeno_window = o.zeno_window;
+  eo.zeno_gap = o.zeno_gap;
   runtime::Engine engine(model, registry, eo, progress, print);
 
   int code = kExitOk;

@@ -28,6 +28,8 @@ inline constexpr int kMinZenoPoints = 2;
 inline constexpr int kMaxZenoPoints = 1000000;
 /// The widest --zeno-window: point phases a second apart are ordinary events, not chattering.
 inline constexpr double kMaxZenoWindow = 1.0;
+/// --zeno-gap: gaps between events of a second or more are ordinary, not accumulation.
+inline constexpr double kMaxZenoGap = 1.0;
 
 struct RunOptions {
   std::string file;
@@ -42,6 +44,7 @@ struct RunOptions {
   double atol = 1e-8;
   int zeno_points = 50;
   double zeno_window = 1e-8;
+  double zeno_gap = 1e-6;
   double max_rows = kDefaultMaxRows;
   int max_errors = 20;
   bool stats = false;

@@ -1281,13 +1281,21 @@ struct Engine::Impl {
 
   // Accumulating events (the bouncing ball's impacts): a guard whose last 20 firings are
   // separated by gaps that shrink geometrically (each at most 0.9 of the one before) has an
-  // accumulation point t* = t + d r / (1 - r); when t* comes before the end, the model is
-  // Zeno there, and integrating on would only meet rounding error.
-  std::map<Atom, std::vector<double>> firings;
+  // accumulation point t* = t + d r / (1 - r). A geometric run alone proves nothing (a rest
+  // rule may end it a few events later), so the run stops only when the gaps have shrunk
+  // to the integrator's resolution (opt.zeno_gap, relative to max(1, t)) with t* before the
+  // end: integrating on would only meet rounding error (the ball falls through the floor).
+  struct Firings {
+    std::vector<double> times;  // the last kGaps + 2
+    long count = 0;
+  };
+  std::map<Atom, Firings> firings;
   void check_accumulation(const std::map<Atom, int>& fired) {
     constexpr size_t kGaps = 20;
     for (const auto& [a, direction] : fired) {
-      auto& v = firings[a];
+      auto& f = firings[a];
+      auto& v = f.times;
+      ++f.count;
       v.push_back(t);
       if (v.size() > kGaps + 2) v.erase(v.begin());
       if (v.size() < kGaps + 2) continue;
@@ -1302,16 +1310,19 @@ struct Engine::Impl {
         worst = std::max(worst, g1 / g0);
         last_gap = g1;
       }
-      if (!shrinking) continue;
+      if (!shrinking || last_gap > opt.zeno_gap * std::max(1.0, std::abs(t))) continue;
       double t_star = t + last_gap * worst / (1.0 - worst);
       if (t_star >= opt.t_end) continue;
+      std::string object = a.second && a.second->self && !a.second->self->path.empty()
+                               ? fmt::format(" (object {})", a.second->self->path)
+                               : "";
       throw RunError(a.first->range,
-                     fmt::format("Zeno behaviour: this guard fired {} times with gaps shrinking "
-                                 "geometrically (ratio <= {:.3g}); its events accumulate near t = "
-                                 "{:.6f}, before the end of the run. The model needs a rule for "
-                                 "what happens there (e.g. stop bouncing when the rebound speed is "
-                                 "small)",
-                                 v.size(), worst, t_star));
+                     fmt::format("Zeno behaviour: this guard{} fired {} times with gaps shrinking "
+                                 "geometrically (ratio <= {:.3g}) down to {:.3g} s; its events "
+                                 "accumulate near t = {:.6f}, before the end of the run. The "
+                                 "model needs a rule for what happens there (e.g. stop bouncing "
+                                 "when the rebound speed is small)",
+                                 object, f.count, worst, last_gap, t_star));
     }
   }
 

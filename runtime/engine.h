@@ -44,6 +44,10 @@ struct EngineOptions {
   /// previous one, stop the run.
   int zeno_points = 50;
   double zeno_window = 1e-8;
+  /// Zeno guard for accumulating events: a guard whose firings come at geometrically
+  /// shrinking gaps stops the run once a gap is below this (s, relative to max(1, t)) and
+  /// the accumulation point comes before the end.
+  double zeno_gap = 1e-6;
 };
 
 struct EngineStats {
