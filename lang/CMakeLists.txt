@@ -19,6 +19,8 @@ add_library(hcc_lang STATIC
   ast_dump.cc
   parser.cc
   types.cc
+  builtins.cc
+  arguments.cc
   loader.cc
   checker.cc
   $<TARGET_OBJECTS:hcc_lang_generated>)

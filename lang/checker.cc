@@ -9,6 +9,9 @@
 #include <set>
 #include <unordered_map>
 
+#include "lang/arguments.h"
+#include "lang/builtins.h"
+
 namespace hcc::lang {
 
 const Symbol* ClassInfo::find(const std::string& n) const {
@@ -78,24 +81,6 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
 }
 
 namespace {
-
-struct MathBuiltin {
-  const char* name;
-  size_t arity;
-};
-constexpr MathBuiltin kMath[] = {
-    {"sin", 1},   {"cos", 1},  {"tan", 1},   {"asin", 1},  {"acos", 1}, {"atan", 1},
-    {"atan2", 2}, {"exp", 1},  {"log", 1},   {"log10", 1}, {"sqrt", 1}, {"abs", 1},
-    {"min", 2},   {"max", 2},  {"floor", 1}, {"ceil", 1},  {"sign", 1}, {"hypot", 2},
-    {"sinh", 1},  {"cosh", 1}, {"tanh", 1},  {"pow", 2},
-};
-
-const MathBuiltin* find_math(const std::string& n) {
-  for (const auto& m : kMath) {
-    if (n == m.name) return &m;
-  }
-  return nullptr;
-}
 
 // What an expression's check yields: its type, and whether its value can change during
 // a run (it mentions a variable, `time`, a derivative or `prev`).
@@ -214,7 +199,7 @@ class Checker {
     const char* what = nullptr;
     if (name == "time") {
       what = "the builtin clock";
-    } else if (name == "prev" || name == "print" || name == "error" || find_math(name)) {
+    } else if (is_builtin_name(name)) {
       what = "a builtin function";
     } else if (native_functions_.count(name)) {
       what = "a native function";
@@ -543,7 +528,7 @@ class Checker {
     for (const auto& [k, x] : result_.globals) v.push_back(k);
     for (const auto& [k, x] : native_functions_) v.push_back(k);
     for (const auto& [k, x] : builtins_) v.push_back(k);
-    for (const auto& m : kMath) v.push_back(m.name);
+    for (const auto& b : builtin_functions()) v.push_back(b.name);
     v.push_back("prev");
     v.push_back("print");
     v.push_back("error");
@@ -969,7 +954,7 @@ class Checker {
         diags_.error(e.range, fmt::format("'{}' is a class, not a value", e.text));
         return {Type::error(), false};
       }
-      if (find_math(e.text) || e.text == "prev" || e.text == "print" || e.text == "error") {
+      if (is_builtin_name(e.text) && e.text != "time") {
         diags_.error(e.range,
                      fmt::format("'{}' is a builtin function; call it with arguments", e.text));
         return {Type::error(), false};
@@ -1248,84 +1233,33 @@ class Checker {
     return sig;
   }
 
-  // Matches arguments to parameters (positional first, then by name) and checks types.
-  void check_args(const std::vector<ParamSig>& sig, const std::vector<Argument>& args,
-                  SourceRange call_range, const std::string& what, SourceRange decl_range,
-                  bool allow_named) {
-    std::vector<const Argument*> bound(sig.size(), nullptr);
-    bool seen_named = false;
-    size_t positional = 0;
-    bool ok = true;
-    for (const auto& a : args) {
-      if (a.name.empty()) {
-        if (seen_named) {
-          diags_.error(a.value->range, "a positional argument cannot follow a named one");
-          ok = false;
-          continue;
-        }
-        if (positional >= sig.size()) {
-          auto* d = diags_.error(
-              a.value->range, fmt::format("too many arguments for {}: it takes {}, given {}", what,
-                                          sig.size(), count_positional(args)));
-          if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
-          return;
-        }
-        bound[positional++] = &a;
-        continue;
-      }
-      seen_named = true;
-      if (!allow_named) {
-        diags_.error(a.name_range, "named arguments are not allowed here");
-        ok = false;
-        continue;
-      }
-      auto it =
-          std::find_if(sig.begin(), sig.end(), [&](const ParamSig& p) { return p.name == a.name; });
-      if (it == sig.end()) {
-        std::vector<std::string> names;
-        for (const auto& p : sig) names.push_back(p.name);
-        std::string hint = closest_name(a.name, names);
-        auto* d = diags_.error(
-            a.name_range, hint.empty() ? fmt::format("{} has no parameter '{}'", what, a.name)
-                                       : fmt::format("{} has no parameter '{}'; did you mean '{}'?",
-                                                     what, a.name, hint));
-        if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
-        ok = false;
-        continue;
-      }
-      size_t k = static_cast<size_t>(it - sig.begin());
-      if (bound[k] != nullptr) {
-        diags_.error(a.name_range,
-                     fmt::format("parameter '{}' of {} is given twice", a.name, what));
-        ok = false;
-        continue;
-      }
-      bound[k] = &a;
+  // Binds arguments to parameters (lang/arguments.h: the rule the runtime uses too),
+  // reports what does not bind, and checks each bound argument's type. Returns the
+  // bound arguments' values (null where none), for the caller's own type rules.
+  std::vector<std::optional<Val>> check_args(const std::vector<ParamSig>& sig,
+                                             const std::vector<Argument>& args,
+                                             SourceRange call_range, const std::string& what,
+                                             SourceRange decl_range, bool allow_named) {
+    std::vector<ParamSpec> specs;
+    for (const auto& p : sig) specs.push_back({p.name, p.has_default, p.range});
+    BoundArguments bound =
+        bind_arguments(specs, args, CallSite{what, call_range, decl_range, allow_named});
+    for (const auto& err : bound.errors) {
+      auto* d = diags_.error(err.where, err.message);
+      for (const auto& [where, text] : err.notes) Diagnostics::note(d, where, text);
     }
+    std::vector<std::optional<Val>> vals(sig.size());
     for (size_t k = 0; k < sig.size(); ++k) {
-      if (bound[k] == nullptr) {
-        if (!sig[k].has_default && ok) {
-          auto* d = diags_.error(
-              call_range,
-              fmt::format("missing argument '{}' for {} (it has no default)", sig[k].name, what));
-          SourceRange where = sig[k].range.valid() ? sig[k].range : decl_range;
-          if (where.valid()) Diagnostics::note(d, where, "parameter declared here");
-        }
-        continue;
-      }
-      Val v = expr(*bound[k]->value);
-      expect_assignable(sig[k].type, v.type, bound[k]->value->range,
+      const Argument* a = bound.by_param[k];
+      if (a == nullptr) continue;
+      Val v = expr(*a->value);
+      expect_assignable(sig[k].type, v.type, a->value->range,
                         fmt::format("argument '{}' of {}", sig[k].name, what));
+      vals[k] = v;
     }
     // Arguments that were not bound (errors above) are still checked for their own errors.
-    for (const auto& a : args) {
-      if (std::find(bound.begin(), bound.end(), &a) == bound.end()) expr(*a.value);
-    }
-  }
-
-  static size_t count_positional(const std::vector<Argument>& args) {
-    return static_cast<size_t>(
-        std::count_if(args.begin(), args.end(), [](const Argument& a) { return a.name.empty(); }));
+    for (const Argument* a : bound.unbound) expr(*a->value);
+    return vals;
   }
 
   void arity_exact(const std::string& fname, size_t want, const Expr& e) {
@@ -1364,23 +1298,8 @@ class Checker {
           }
           return {Type::of(TypeKind::kVoid), true};
         }
-        if (const MathBuiltin* m = find_math(n)) {
-          arity_exact(n, m->arity, e);
-          bool var = false;
-          for (const auto& a : e.args) {
-            if (!a.name.empty())
-              diags_.error(a.name_range, "math functions take no named arguments");
-            Val v = expr(*a.value);
-            var = var || v.variable;
-            if (!v.type.is_error() && !v.type.is_numeric()) {
-              diags_.error(a.value->range,
-                           fmt::format("'{}' needs numbers, found {}", n, to_string(v.type)));
-            }
-          }
-          return {Type::of(TypeKind::kReal), var};
-        }
+        if (const BuiltinFunction* bf = find_builtin(n)) return builtin_call(*bf, e);
         std::vector<std::string> fns;
-        for (const auto& m : kMath) fns.push_back(m.name);
         for (const auto& name : visible_names()) fns.push_back(name);
         std::string hint = closest_name(n, fns);
         diags_.error(callee.range,
@@ -1403,6 +1322,29 @@ class Checker {
     }
     diags_.error(callee.range, "only functions and methods can be called");
     return {Type::error(), true};
+  }
+
+  // A builtin function (lang/builtins.h): its parameters bind like any call's.
+  Val builtin_call(const BuiltinFunction& bf, const Expr& e) {
+    const size_t want = bf.params.size();
+    bool named = std::any_of(e.args.begin(), e.args.end(),
+                             [](const Argument& a) { return !a.name.empty(); });
+    if (!named && e.args.size() != want) {
+      arity_exact(bf.name, want, e);
+      for (const auto& a : e.args) expr(*a.value);
+      return {Type::error(), true};
+    }
+    std::vector<ParamSig> sig;
+    for (const auto& p : bf.params) sig.push_back({p.name, Type::of(p.type), false, {}});
+    auto vals = check_args(sig, e.args, e.range, fmt::format("function '{}'", bf.name), {}, true);
+    bool var = false, ints = true;
+    for (const auto& v : vals) {
+      if (!v) continue;
+      var = var || v->variable;
+      ints = ints && v->type.kind == TypeKind::kInt;
+    }
+    TypeKind result = bf.int_when_int_args && ints ? TypeKind::kInt : bf.result;
+    return {Type::of(result), var};
   }
 
   Val call_symbol(const Symbol& s, const Expr& e, SourceRange callee_range,

@@ -1,5 +1,7 @@
 #include "lang/types.h"
 
+#include <cmath>
+
 #include "lang/checker.h"
 
 namespace hcc::lang {
@@ -10,6 +12,8 @@ Type Type::element_type() const {
   t.cls = cls;
   return t;
 }
+
+bool is_int_value(double v) { return std::floor(v) == v && std::fabs(v) <= kMaxInt; }
 
 std::string to_string(const Type& t) {
   switch (t.kind) {

@@ -36,6 +36,14 @@ struct Type {
   Type element_type() const;
 };
 
+/// The largest int: ints are held in doubles (like every value of a run, so that the
+/// solver's slots need one type), which represent every whole number up to 2^53 - 1
+/// exactly. An int result beyond it is an error, never a rounded value.
+inline constexpr double kMaxInt = 9007199254740991.0;
+
+/// True when `v` is a whole number in [-kMaxInt, kMaxInt] (a value an int can hold).
+bool is_int_value(double v);
+
 /// "real", "bool", "Wheel", "array of real"...
 std::string to_string(const Type& t);
 

@@ -659,17 +659,11 @@ struct Engine::Impl {
     env->self = m.object;
     env->call_site = e.range;
     env->caller = call.env;
+    auto bound = bind_call(lang::param_specs(method.params), e.args,
+                           {fmt::format("method '{}'", method.name), e.range, method.name_range});
     for (size_t i = 0; i < method.params.size(); ++i) {
       const lang::Param& p = method.params[i];
-      const Expr* arg = nullptr;
-      size_t positional = 0;
-      for (const auto& a : e.args) {
-        if (a.name.empty()) {
-          if (positional++ == i) arg = a.value.get();
-        } else if (a.name == p.name) {
-          arg = a.value.get();
-        }
-      }
+      const Expr* arg = bound[i];
       if (arg != nullptr && p.type.base == lang::BaseType::kClass) {
         Ref r = resolve(*arg, *call.env, c);  // an object argument binds the object
         Binding b;

@@ -6,6 +6,9 @@
 #include <map>
 #include <optional>
 
+#include "lang/builtins.h"
+#include "solver/ops.h"
+
 namespace hcc::runtime {
 
 using lang::BinaryOp;
@@ -59,54 +62,139 @@ long long index_value(const Expr& e, const Env& env, EvalContext& ctx, size_t si
   return static_cast<long long>(v);
 }
 
-double math1(const std::string& n, double a) {
-  if (n == "sin") return std::sin(a);
-  if (n == "cos") return std::cos(a);
-  if (n == "tan") return std::tan(a);
-  if (n == "asin") return std::asin(a);
-  if (n == "acos") return std::acos(a);
-  if (n == "atan") return std::atan(a);
-  if (n == "exp") return std::exp(a);
-  if (n == "log") return std::log(a);
-  if (n == "log10") return std::log10(a);
-  if (n == "sqrt") return std::sqrt(a);
-  if (n == "abs") return std::abs(a);
-  if (n == "floor") return std::floor(a);
-  if (n == "ceil") return std::ceil(a);
-  if (n == "sign") return a > 0 ? 1.0 : (a < 0 ? -1.0 : 0.0);
-  if (n == "sinh") return std::sinh(a);
-  if (n == "cosh") return std::cosh(a);
-  if (n == "tanh") return std::tanh(a);
-  return NAN;
+// The solver operation a builtin computes; div and mod are several operations (below).
+std::optional<solver::Op> op_of(lang::BuiltinFn f) {
+  using lang::BuiltinFn;
+  using solver::Op;
+  switch (f) {
+    case BuiltinFn::kSin:
+      return Op::kSin;
+    case BuiltinFn::kCos:
+      return Op::kCos;
+    case BuiltinFn::kTan:
+      return Op::kTan;
+    case BuiltinFn::kAsin:
+      return Op::kAsin;
+    case BuiltinFn::kAcos:
+      return Op::kAcos;
+    case BuiltinFn::kAtan:
+      return Op::kAtan;
+    case BuiltinFn::kExp:
+      return Op::kExp;
+    case BuiltinFn::kLog:
+      return Op::kLog;
+    case BuiltinFn::kLog10:
+      return Op::kLog10;
+    case BuiltinFn::kSqrt:
+      return Op::kSqrt;
+    case BuiltinFn::kAbs:
+      return Op::kAbs;
+    case BuiltinFn::kFloor:
+      return Op::kFloor;
+    case BuiltinFn::kCeil:
+      return Op::kCeil;
+    case BuiltinFn::kSign:
+      return Op::kSign;
+    case BuiltinFn::kSinh:
+      return Op::kSinh;
+    case BuiltinFn::kCosh:
+      return Op::kCosh;
+    case BuiltinFn::kTanh:
+      return Op::kTanh;
+    case BuiltinFn::kAtan2:
+      return Op::kAtan2;
+    case BuiltinFn::kMin:
+      return Op::kMin;
+    case BuiltinFn::kMax:
+      return Op::kMax;
+    case BuiltinFn::kHypot:
+      return Op::kHypot;
+    case BuiltinFn::kPow:
+      return Op::kPow;
+    case BuiltinFn::kDiv:
+    case BuiltinFn::kMod:
+      return std::nullopt;
+  }
+  return std::nullopt;
 }
 
-double math2(const std::string& n, double a, double b) {
-  if (n == "atan2") return std::atan2(a, b);
-  if (n == "min") return std::min(a, b);
-  if (n == "max") return std::max(a, b);
-  if (n == "hypot") return std::hypot(a, b);
-  if (n == "pow") return std::pow(a, b);
-  return NAN;
+solver::Op op_of(BinaryOp op) {
+  switch (op) {
+    case BinaryOp::kAdd:
+      return solver::Op::kAdd;
+    case BinaryOp::kSub:
+      return solver::Op::kSub;
+    case BinaryOp::kMul:
+      return solver::Op::kMul;
+    case BinaryOp::kDiv:
+      return solver::Op::kDiv;
+    case BinaryOp::kPow:
+      return solver::Op::kPow;
+    case BinaryOp::kEq:
+      return solver::Op::kEq;
+    case BinaryOp::kNe:
+      return solver::Op::kNe;
+    case BinaryOp::kLt:
+      return solver::Op::kLt;
+    case BinaryOp::kLe:
+      return solver::Op::kLe;
+    case BinaryOp::kGt:
+      return solver::Op::kGt;
+    case BinaryOp::kGe:
+      return solver::Op::kGe;
+    case BinaryOp::kAnd:
+      return solver::Op::kAnd;
+    case BinaryOp::kOr:
+      return solver::Op::kOr;
+  }
+  return solver::Op::kAdd;
 }
 
-const std::map<std::string, solver::Op>& unary_ops() {
-  static const std::map<std::string, solver::Op> m = {
-      {"sin", solver::Op::kSin},   {"cos", solver::Op::kCos},   {"tan", solver::Op::kTan},
-      {"asin", solver::Op::kAsin}, {"acos", solver::Op::kAcos}, {"atan", solver::Op::kAtan},
-      {"exp", solver::Op::kExp},   {"log", solver::Op::kLog},   {"log10", solver::Op::kLog10},
-      {"sqrt", solver::Op::kSqrt}, {"abs", solver::Op::kAbs},   {"floor", solver::Op::kFloor},
-      {"ceil", solver::Op::kCeil}, {"sign", solver::Op::kSign}, {"sinh", solver::Op::kSinh},
-      {"cosh", solver::Op::kCosh}, {"tanh", solver::Op::kTanh}};
-  return m;
+// The value of `v` as an int argument of `what`, or a located run error.
+long long int_argument(double v, const Expr& where, const char* what) {
+  if (!lang::is_int_value(v)) {
+    throw RunError(where.range, fmt::format("{} needs ints, found {}", what, v));
+  }
+  return static_cast<long long>(v);
 }
 
-const std::map<std::string, solver::Op>& binary_ops() {
-  static const std::map<std::string, solver::Op> m = {{"atan2", solver::Op::kAtan2},
-                                                      {"min", solver::Op::kMin},
-                                                      {"max", solver::Op::kMax},
-                                                      {"hypot", solver::Op::kHypot},
-                                                      {"pow", solver::Op::kPow}};
-  return m;
+// div and mod on ints, exactly (no rounding through a real quotient).
+double int_division(lang::BuiltinFn f, double a, double b, const Expr& call) {
+  const char* what = f == lang::BuiltinFn::kDiv ? "div" : "mod";
+  long long x = int_argument(a, *call.args[0].value, what);
+  long long y = int_argument(b, *call.args[1].value, what);
+  if (y == 0) throw RunError(call.range, fmt::format("{}: division by zero", what));
+  long long q = x / y;
+  if ((x % y != 0) && ((x < 0) != (y < 0))) --q;  // round down, not toward zero
+  return static_cast<double>(f == lang::BuiltinFn::kDiv ? q : x - y * q);
+}
+
+// The value of a builtin at `args` (one per parameter), with solver/ops.h's semantics.
+double eval_builtin(const lang::BuiltinFunction& bf, const std::vector<double>& args,
+                    const Expr& call) {
+  if (auto op = op_of(bf.fn)) {
+    if (solver::is_unary(*op)) return solver::apply_unary(*op, args[0]);
+    if (*op == solver::Op::kPow) return solver::power(args[0], args[1]);
+    return solver::apply_binary(*op, args[0], args[1]);
+  }
+  return int_division(bf.fn, args[0], args[1], call);
+}
+
+// A builtin in the expression graph. div and mod of two constants are computed exactly;
+// otherwise div(a, b) is floor(a / b) and mod(a, b) is a - b * floor(a / b).
+solver::ExprId lower_builtin(const lang::BuiltinFunction& bf,
+                             const std::vector<solver::ExprId>& args, const Expr& call,
+                             solver::ExprPool& pool) {
+  if (auto op = op_of(bf.fn)) {
+    if (solver::is_unary(*op)) return pool.unary(*op, args[0]);
+    if (*op == solver::Op::kPow) return pool.pow(args[0], args[1]);
+    return pool.binary(*op, args[0], args[1]);
+  }
+  auto a = pool.constant_value(args[0]);
+  auto b = pool.constant_value(args[1]);
+  if (a && b) return pool.constant(int_division(bf.fn, *a, *b, call));
+  solver::ExprId q = pool.unary(solver::Op::kFloor, pool.div(args[0], args[1]));
+  return bf.fn == lang::BuiltinFn::kDiv ? q : pool.sub(args[0], pool.mul(args[1], q));
 }
 
 // The environment a function's body runs in: its owner object, parameters bound.
@@ -118,15 +206,53 @@ Env function_env(const Ref& f, const Model& model) {
 
 }  // namespace
 
-// The argument a call passes for parameter i of `fn` (positional or named), else null.
-const Expr* function_argument(const lang::Node& fn, size_t i, const Expr& call) {
-  const Expr* arg = nullptr;
-  if (i < call.args.size() && call.args[i].name.empty()) arg = call.args[i].value.get();
-  for (const auto& a : call.args) {
-    if (a.name == fn.params[i].name) arg = a.value.get();
+std::vector<const Expr*> bind_call(const std::vector<lang::ParamSpec>& params,
+                                   const std::vector<lang::Argument>& args,
+                                   const lang::CallSite& site, bool model_error) {
+  lang::BoundArguments bound = lang::bind_arguments(params, args, site);
+  if (!bound.ok()) {
+    const lang::ArgumentError& first = bound.errors.front();
+    if (model_error) {
+      ModelError err(first.where, first.message);
+      err.notes = first.notes;
+      throw err;
+    }
+    RunError err(first.where, first.message);
+    err.notes = first.notes;
+    throw err;
   }
-  return arg;
+  std::vector<const Expr*> out;
+  for (const lang::Argument* a : bound.by_param) out.push_back(a ? a->value.get() : nullptr);
+  return out;
 }
+
+namespace {
+
+// The arguments of a call of a native function, one per parameter, by name or position.
+std::vector<const Expr*> native_arguments(const NativeFunction& f, const Expr& call) {
+  auto bound = bind_call(lang::param_specs(f.decl.params), call.args,
+                         {fmt::format("function '{}'", f.decl.name), call.range, {}, true});
+  for (size_t i = 0; i < bound.size(); ++i) {
+    if (bound[i] == nullptr) {
+      throw RunError(call.range, fmt::format("not supported yet: a default for parameter '{}' "
+                                             "of native function '{}'",
+                                             f.decl.params[i].name, f.decl.name));
+    }
+  }
+  return bound;
+}
+
+std::vector<const Expr*> builtin_arguments(const lang::BuiltinFunction& bf, const Expr& call) {
+  return bind_call(lang::param_specs(bf.params), call.args,
+                   {fmt::format("function '{}'", bf.name), call.range, {}, true});
+}
+
+std::vector<const Expr*> function_arguments(const lang::Node& fn, const Expr& call) {
+  return bind_call(lang::param_specs(fn.params), call.args,
+                   {fmt::format("function '{}'", fn.name), call.range, fn.name_range, true});
+}
+
+}  // namespace
 
 // `obj.f` where obj is a native object: its bound function, else null.
 const NativeFunction* native_member(const Expr& callee, const Env& env, EvalContext& ctx) {
@@ -245,11 +371,11 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       double a = eval(*e.a, env, ctx);
       switch (e.unary_op) {
         case UnaryOp::kNeg:
-          return -a;
+          return solver::apply_unary(solver::Op::kNeg, a);
         case UnaryOp::kPlus:
           return a;
         case UnaryOp::kNot:
-          return a != 0.0 ? 0.0 : 1.0;
+          return solver::apply_unary(solver::Op::kNot, a);
       }
       return a;
     }
@@ -262,42 +388,22 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       }
       double a = eval(*e.a, env, ctx);
       double b = eval(*e.b, env, ctx);
-      bool zero = ctx.zero_atoms != nullptr && ctx.zero_atoms->count({&e, &env}) > 0;
-      double d = zero ? 0.0 : a - b;
-      // On the boundary, judge by the right limit: at the start of an interval every
+      const solver::Op op = op_of(e.binary_op);
+      if (e.binary_op < BinaryOp::kEq) {
+        return op == solver::Op::kPow ? solver::power(a, b) : solver::apply_binary(op, a, b);
+      }
+      // A comparison: a root that just fired holds with equality (its g is exactly 0). On
+      // the boundary, judge by the right limit: at the start of an interval every
       // comparison; at a root-triggered point only inequalities (an equality guard holds
-      // for the root's own function).
+      // for the root's own function). Otherwise the comparison is solver/ops.h's, so
+      // `1e308 * 10 == 1e308 * 10` holds here as in an equation's tape.
+      bool zero = ctx.zero_atoms != nullptr && ctx.zero_atoms->count({&e, &env}) > 0;
       bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
-      if (d == 0.0 && ctx.right_slope != nullptr && e.binary_op >= BinaryOp::kEq &&
-          (!equality || ctx.slope_for_equality)) {
-        d = (*ctx.right_slope)(e, env);
+      if ((zero || a == b) && ctx.right_slope != nullptr && (!equality || ctx.slope_for_equality)) {
+        return solver::apply_binary(op, (*ctx.right_slope)(e, env), 0.0);
       }
-      switch (e.binary_op) {
-        case BinaryOp::kAdd:
-          return a + b;
-        case BinaryOp::kSub:
-          return a - b;
-        case BinaryOp::kMul:
-          return a * b;
-        case BinaryOp::kDiv:
-          return a / b;
-        case BinaryOp::kPow:
-          return std::pow(a, b);
-        case BinaryOp::kEq:
-          return d == 0.0 ? 1.0 : 0.0;
-        case BinaryOp::kNe:
-          return d != 0.0 ? 1.0 : 0.0;
-        case BinaryOp::kLt:
-          return d < 0.0 ? 1.0 : 0.0;
-        case BinaryOp::kLe:
-          return d <= 0.0 ? 1.0 : 0.0;
-        case BinaryOp::kGt:
-          return d > 0.0 ? 1.0 : 0.0;
-        case BinaryOp::kGe:
-          return d >= 0.0 ? 1.0 : 0.0;
-        default:
-          return NAN;
-      }
+      if (zero) return solver::apply_binary(op, 0.0, 0.0);
+      return solver::apply_binary(op, a, b);
     }
     case ExprKind::kConditional:
       return eval_bool(*e.a, env, ctx) ? eval(*e.b, env, ctx) : eval(*e.c, env, ctx);
@@ -325,15 +431,15 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       }
       if (callee.kind == ExprKind::kName && !ctx.model.lookup(env, callee.text)) {
         const std::string& n = callee.text;
-        if (e.args.size() == 1 && unary_ops().count(n))
-          return math1(n, eval(*e.args[0].value, env, ctx));
-        if (e.args.size() == 2 && binary_ops().count(n)) {
-          return math2(n, eval(*e.args[0].value, env, ctx), eval(*e.args[1].value, env, ctx));
+        if (const lang::BuiltinFunction* bf = lang::find_builtin(n)) {
+          std::vector<double> args;
+          for (const Expr* a : builtin_arguments(*bf, e)) args.push_back(eval(*a, env, ctx));
+          return eval_builtin(*bf, args, e);
         }
         if (ctx.natives) {
           if (const NativeFunction* f = ctx.natives->find_function(n)) {
             std::vector<double> args;
-            for (const auto& a : e.args) args.push_back(eval(*a.value, env, ctx));
+            for (const Expr* a : native_arguments(*f, e)) args.push_back(eval(*a, env, ctx));
             return f->value(args.data());
           }
         }
@@ -341,7 +447,7 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       }
       if (const NativeFunction* nf = native_member(callee, env, ctx)) {
         std::vector<double> args;
-        for (const auto& a : e.args) args.push_back(eval(*a.value, env, ctx));
+        for (const Expr* a : native_arguments(*nf, e)) args.push_back(eval(*a, env, ctx));
         return nf->value(args.data());
       }
       Ref f = resolve(callee, env, ctx);
@@ -350,10 +456,11 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
       }
       const lang::Node& fn = *f.binding->node;
       Env fenv = function_env(f, ctx.model);
+      auto bound = function_arguments(fn, e);
       for (size_t i = 0; i < fn.params.size(); ++i) {
-        const Expr* arg = function_argument(fn, i, e);
         // A default sees the parameters before it (already bound in fenv).
-        double v = arg ? eval(*arg, env, ctx) : eval(*fn.params[i].default_value, fenv, ctx);
+        double v =
+            bound[i] ? eval(*bound[i], env, ctx) : eval(*fn.params[i].default_value, fenv, ctx);
         fenv.locals[fn.params[i].name] = Binding::constant(v);
       }
       return eval(*fn.expr, fenv, ctx);
@@ -470,18 +577,10 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
       }
       if (callee.kind == ExprKind::kName && !ctx.model.lookup(env, callee.text)) {
         const std::string& n = callee.text;
-        if (e.args.size() == 1) {
-          auto it = unary_ops().find(n);
-          if (it != unary_ops().end())
-            return pool.unary(it->second, lower(*e.args[0].value, env, lc));
-        }
-        if (e.args.size() == 2) {
-          auto it = binary_ops().find(n);
-          if (it != binary_ops().end()) {
-            auto a = lower(*e.args[0].value, env, lc);
-            auto b = lower(*e.args[1].value, env, lc);
-            return n == "pow" ? pool.pow(a, b) : pool.binary(it->second, a, b);
-          }
+        if (const lang::BuiltinFunction* bf = lang::find_builtin(n)) {
+          std::vector<solver::ExprId> args;
+          for (const Expr* a : builtin_arguments(*bf, e)) args.push_back(lower(*a, env, lc));
+          return lower_builtin(*bf, args, e, pool);
         }
         if (ctx.natives) {
           if (const NativeFunction* f = ctx.natives->find_function(n)) {
@@ -490,7 +589,7 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
                          : pool.register_function(solver::NativeFunction{
                                n, static_cast<int>(f->arity()), f->value, f->gradient});
             std::vector<solver::ExprId> args;
-            for (const auto& a : e.args) args.push_back(lower(*a.value, env, lc));
+            for (const Expr* a : native_arguments(*f, e)) args.push_back(lower(*a, env, lc));
             return pool.call(fid, args);
           }
         }
@@ -504,7 +603,7 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
                      : pool.register_function(solver::NativeFunction{
                            key, static_cast<int>(nf->arity()), nf->value, nf->gradient});
         std::vector<solver::ExprId> args;
-        for (const auto& a : e.args) args.push_back(lower(*a.value, env, lc));
+        for (const Expr* a : native_arguments(*nf, e)) args.push_back(lower(*a, env, lc));
         return pool.call(fid, args);
       }
       Ref f = resolve(callee, env, ctx);
@@ -521,8 +620,9 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
       // Arguments are lowered in the caller's context (before this call's substitution
       // is pushed); defaults afterwards, in the function's, seeing the parameters before.
       std::vector<std::optional<solver::ExprId>> ids(fn.params.size());
+      auto bound = function_arguments(fn, e);
       for (size_t i = 0; i < fn.params.size(); ++i) {
-        if (const Expr* arg = function_argument(fn, i, e)) ids[i] = lower(*arg, env, lc);
+        if (bound[i]) ids[i] = lower(*bound[i], env, lc);
       }
       lc.subst.push_back(std::move(subst));
       for (size_t i = 0; i < fn.params.size(); ++i) {

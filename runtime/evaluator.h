@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "lang/arguments.h"
 #include "runtime/model.h"
 #include "runtime/native_registry.h"
 #include "solver/expr.h"
@@ -47,6 +48,13 @@ struct EvalContext {
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
+
+/// The argument expression for each parameter of a call (null: the parameter's default),
+/// by lang::bind_arguments, the rule the checker applied. A call the checker would have
+/// refused throws RunError (ModelError when `model_error`) at the first problem.
+std::vector<const lang::Expr*> bind_call(const std::vector<lang::ParamSpec>& params,
+                                         const std::vector<lang::Argument>& args,
+                                         const lang::CallSite& site, bool model_error = false);
 /// `obj.f` where obj is a native object: its bound function, else null.
 const NativeFunction* native_member(const lang::Expr& callee, const Env& env, EvalContext& ctx);
 double eval(const lang::Expr& e, const Env& env, EvalContext& ctx);

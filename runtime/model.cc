@@ -139,17 +139,12 @@ class Instantiator {
                    const std::vector<lang::Argument>& args, const Env& caller,
                    const EnvPtr& inst_env) {
     const lang::Node& n = *cls.node;
+    auto bound = bind_call(lang::param_specs(n.params), args,
+                           {fmt::format("class '{}'", cls.name), {}, cls.range, true},
+                           /*model_error=*/true);
     for (size_t i = 0; i < n.params.size(); ++i) {
       const lang::Param& p = n.params[i];
-      const lang::Expr* arg = nullptr;
-      size_t positional = 0;
-      for (const auto& a : args) {
-        if (a.name.empty()) {
-          if (positional++ == i) arg = a.value.get();
-        } else if (a.name == p.name) {
-          arg = a.value.get();
-        }
-      }
+      const lang::Expr* arg = bound[i];
       std::string path = join(inst.path, p.name);
       params_seen_.insert(path);
       Binding b;
@@ -198,22 +193,20 @@ class Instantiator {
       throw ModelError(cls.range, fmt::format("native class '{}' is not available", cls.name));
     NativeArgs na;
     const auto& params = nc->decl.params;  // the registry outlives the check result
-    size_t positional = 0;
-    for (const auto& a : args) {
-      std::string name = a.name;
-      if (name.empty()) {
-        if (positional >= params.size()) continue;  // the checker reported it
-        name = params[positional++].name;
-      }
-      auto p = std::find_if(params.begin(), params.end(),
-                            [&](const lang::NativeParam& q) { return q.name == name; });
-      if (p != params.end() && p->type == lang::TypeKind::kString) {
-        if (a.value->kind != lang::ExprKind::kString) {
-          throw ModelError(a.value->range, fmt::format("'{}' needs a string literal", name));
+    auto bound = bind_call(lang::param_specs(params), args,
+                           {fmt::format("class '{}'", cls.name), {}, {}, true},
+                           /*model_error=*/true);
+    for (size_t i = 0; i < params.size(); ++i) {
+      const lang::Expr* arg = bound[i];
+      if (arg == nullptr) continue;  // the class's default
+      const std::string& name = params[i].name;
+      if (params[i].type == lang::TypeKind::kString) {
+        if (arg->kind != lang::ExprKind::kString) {
+          throw ModelError(arg->range, fmt::format("'{}' needs a string literal", name));
         }
-        na.strings[name] = a.value->text;
+        na.strings[name] = arg->text;
       } else {
-        na.numbers[name] = constant(*a.value, caller);
+        na.numbers[name] = constant(*arg, caller);
       }
     }
     for (const auto& p : params) {

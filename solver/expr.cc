@@ -198,7 +198,7 @@ ExprId ExprPool::neg(ExprId a) { return unary(Op::kNeg, a); }
 
 ExprId ExprPool::pow(ExprId a, ExprId b) {
   auto e = constant_value(b);
-  if (e && std::nearbyint(*e) == *e && std::fabs(*e) <= 1024.0) {
+  if (e && std::nearbyint(*e) == *e && std::fabs(*e) <= kPowiMaxExponent) {
     return powi(a, static_cast<int>(*e));
   }
   if (e && *e == 0.5) return unary(Op::kSqrt, a);

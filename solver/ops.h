@@ -25,6 +25,21 @@ inline double powi(double x, int n) {
   return invert ? 1.0 / result : result;
 }
 
+/// Integer exponents up to this magnitude are computed by `powi` (x^2 as x * x): exact
+/// for small powers and the same in folding, evaluation and tapes (ExprPool::pow lowers
+/// them to kPowInt).
+inline constexpr double kPowiMaxExponent = 1024.0;
+
+/// x^y as the language computes it everywhere: `powi` for an integer exponent up to
+/// kPowiMaxExponent, `sqrt` for 0.5, else std::pow (ExprPool::pow makes the same choice).
+inline double power(double x, double y) {
+  if (std::nearbyint(y) == y && std::fabs(y) <= kPowiMaxExponent) {
+    return powi(x, static_cast<int>(y));
+  }
+  if (y == 0.5) return std::sqrt(x);
+  return std::pow(x, y);
+}
+
 inline double sign_of(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
 inline double truth(bool b) { return b ? 1.0 : 0.0; }
 
