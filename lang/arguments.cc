@@ -71,10 +71,9 @@ BoundArguments bind_arguments(const std::vector<ParamSpec>& params,
       for (const auto& p : params) names.push_back(p.name);
       std::string hint = closest_name(a.name, names);
       error(a.name_range,
-            hint.empty()
-                ? fmt::format("{} has no parameter '{}'", site.what, a.name)
-                : fmt::format("{} has no parameter '{}'; did you mean '{}'?", site.what, a.name,
-                              hint),
+            hint.empty() ? fmt::format("{} has no parameter '{}'", site.what, a.name)
+                         : fmt::format("{} has no parameter '{}'; did you mean '{}'?", site.what,
+                                       a.name, hint),
             true);
       out.unbound.push_back(&a);
       continue;
@@ -82,9 +81,8 @@ BoundArguments bind_arguments(const std::vector<ParamSpec>& params,
     size_t k = static_cast<size_t>(it - params.begin());
     if (out.by_param[k] != nullptr) {
       const Argument* first = out.by_param[k];
-      ArgumentError e{a.name_range,
-                      fmt::format("parameter '{}' of {} is given twice", a.name, site.what),
-                      {}};
+      ArgumentError e{
+          a.name_range, fmt::format("parameter '{}' of {} is given twice", a.name, site.what), {}};
       SourceRange at = first->name.empty() ? first->value->range : first->name_range;
       e.notes.push_back({at, first->name.empty() ? "given here by position" : "first given here"});
       out.errors.push_back(std::move(e));

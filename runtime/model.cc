@@ -134,6 +134,23 @@ class Instantiator {
     return model_.add_var(std::move(v));
   }
 
+  // A variable whose initial value is a constant (numbers and parameters) starts the run
+  // at it, so prev(x) at the creation instant is that value (docs/semantics.md). An
+  // initial value that reads variables or time is only known once the creation instant
+  // is solved: the variable starts at 0 (false) and the initial value's equation sets it.
+  void start_at_initial_value(int var, const lang::Expr& init, const Env& env) {
+    double v = 0.0;
+    try {
+      v = constant(init, env);
+    } catch (const RunError&) {
+      return;  // not a constant; the creation instant evaluates (and reports) it
+    }
+    Variable& x = model_.vars[static_cast<size_t>(var)];
+    if (x.type == lang::TypeKind::kBool) v = v != 0.0 ? 1.0 : 0.0;
+    x.value = v;
+    x.left = v;
+  }
+
   // Binds a class's parameters in `inst` from `args` evaluated in `caller`.
   void bind_params(Instance& inst, const lang::ClassInfo& cls,
                    const std::vector<lang::Argument>& args, const Env& caller,
@@ -239,12 +256,18 @@ class Instantiator {
             for (size_t i = 0; i < n; ++i) {
               int v = new_var(fmt::format("{}[{}]", path, i), item, d);
               b.vars.push_back(v);
-              if (d.init) model_.inits.push_back({v, d.init.get(), env, d.init->range});
+              if (d.init) {
+                model_.inits.push_back({v, d.init.get(), env, d.init->range});
+                start_at_initial_value(v, *d.init, *env);
+              }
             }
           } else {
             b.kind = Binding::kVar;
             b.var = new_var(path, item, d);
-            if (d.init) model_.inits.push_back({b.var, d.init.get(), env, d.init->range});
+            if (d.init) {
+              model_.inits.push_back({b.var, d.init.get(), env, d.init->range});
+              start_at_initial_value(b.var, *d.init, *env);
+            }
           }
           inst.members[d.name] = b;
         }

@@ -110,8 +110,7 @@ Room room;
     on = !on;
   }
   auto got = r.change_times("room.heating");
-  ASSERT_GE(got.size(), 2u);
-  got.erase(got.begin());  // the start instant sets heating = true
+  // heating starts at its initial value (true): the creation instant changes nothing.
   ASSERT_EQ(got.size(), want.size());
   for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-7) << "switch " << i;
 }
