@@ -461,7 +461,16 @@ class Checker {
   void precompute_signatures(const std::vector<NodePtr>& items) {
     for (const auto& item : items) {
       if (item->kind == NodeKind::kMethod || item->kind == NodeKind::kFunction) {
-        param_table(item->params, /*report_duplicates=*/true);
+        SymbolTable params = param_table(item->params, /*report_duplicates=*/true);
+        if (item->kind != NodeKind::kFunction) continue;
+        for (const auto& p : item->params) {
+          auto it = params.find(p.name);
+          if (it == params.end() || it->second.type.kind != TypeKind::kString) continue;
+          diags_.error(p.range, fmt::format("not supported yet: string parameter '{}' of a "
+                                            "function (a function computes a number; pass "
+                                            "strings to classes and methods)",
+                                            p.name));
+        }
       }
     }
   }

@@ -672,10 +672,9 @@ struct Engine::Impl {
         env->locals[p.name] = b;
         continue;
       }
-      if (p.type.base == lang::BaseType::kString) {
-        throw RunError(p.range,
-                       "not supported yet: string parameters of methods (a string "
-                       "can only be passed to print or error directly)");
+      if (auto text = string_value(arg ? *arg : *p.default_value, arg ? *call.env : *env, c)) {
+        env->locals[p.name] = Binding::string(*text);
+        continue;
       }
       double v = arg ? eval(*arg, *call.env, c) : eval(*p.default_value, *env, c);
       env->locals[p.name] = Binding::constant(v);
@@ -701,15 +700,8 @@ struct Engine::Impl {
     std::string line;
     auto c = ctx();
     for (size_t i = 0; i < e.args.size(); ++i) {
-      const Expr& a = *e.args[i].value;
       if (i > 0) line += " ";
-      if (a.kind == ExprKind::kString) {
-        line += a.text;
-      } else {
-        double v = eval(a, *job.env, c);
-        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false")
-                                        : fmt::format("{:.10g}", v + 0.0);
-      }
+      line += print_text(*e.args[i].value, *job.env, c);
     }
     if (e.a->text == "error") {
       RunError err(job.node->range, fmt::format("at t = {}: {}", t, line));

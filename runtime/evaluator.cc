@@ -30,6 +30,9 @@ Ref from_binding(const Binding& b) {
       r.kind = Ref::kConst;
       r.value = b.value;
       break;
+    case Binding::kString:
+      r.kind = Ref::kString;
+      break;
     case Binding::kObject:
       r.kind = Ref::kObject;
       r.object = b.object;
@@ -302,6 +305,21 @@ Ref resolve(const Expr& e, const Env& env, EvalContext& ctx) {
   }
 }
 
+std::optional<std::string> string_value(const Expr& e, const Env& env, EvalContext& ctx) {
+  if (e.kind == ExprKind::kString) return e.text;
+  if (e.kind != ExprKind::kName && e.kind != ExprKind::kMember) return std::nullopt;
+  Ref r = resolve(e, env, ctx);
+  if (r.kind != Ref::kString) return std::nullopt;
+  return r.binding->text;
+}
+
+std::string print_text(const Expr& e, const Env& env, EvalContext& ctx) {
+  if (auto s = string_value(e, env, ctx)) return *s;
+  double v = eval(e, env, ctx);
+  if (is_bool(e, env, ctx)) return v != 0.0 ? "true" : "false";
+  return fmt::format("{:.10g}", v + 0.0);
+}
+
 bool is_bool(const Expr& e, const Env& env, EvalContext& ctx) {
   switch (e.kind) {
     case ExprKind::kBool:
@@ -357,6 +375,8 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
         case Ref::kTime:
           need_variable_free("time");
           return ctx.t;
+        case Ref::kString:
+          throw RunError(e.range, "a string has no numeric value");
         default:
           throw RunError(e.range, "this name has no numeric value at run time");
       }

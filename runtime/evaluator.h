@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -23,7 +24,18 @@ namespace hcc::runtime {
 
 /// What a reference expression (x, a.b, w[i]) names.
 struct Ref {
-  enum Kind { kNone, kVar, kConst, kObject, kVarArray, kObjArray, kMethod, kFunction, kTime };
+  enum Kind {
+    kNone,
+    kVar,
+    kConst,
+    kString,
+    kObject,
+    kVarArray,
+    kObjArray,
+    kMethod,
+    kFunction,
+    kTime
+  };
   Kind kind = kNone;
   int var = -1;
   double value = 0.0;
@@ -58,6 +70,12 @@ std::vector<const lang::Expr*> bind_call(const std::vector<lang::ParamSpec>& par
 /// `obj.f` where obj is a native object: its bound function, else null.
 const NativeFunction* native_member(const lang::Expr& callee, const Env& env, EvalContext& ctx);
 double eval(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// The text of a string expression (a literal, or a name of a string parameter); nullopt
+/// when `e` is not a string.
+std::optional<std::string> string_value(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// A print or error argument as printed: strings as they are, bools as true/false,
+/// numbers with 10 significant digits.
+std::string print_text(const lang::Expr& e, const Env& env, EvalContext& ctx);
 bool eval_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
 /// True when `e` has type bool (a comparison, a logical operator, a bool variable...).
 bool is_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);

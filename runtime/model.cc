@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "runtime/evaluator.h"
@@ -173,20 +174,41 @@ class Instantiator {
         if (r.kind != Ref::kObject) throw ModelError(arg->range, "an object is expected here");
         b.kind = Binding::kObject;
         b.object = r.object;
+      } else if (auto text =
+                     string_argument(arg ? *arg : *p.default_value, arg ? caller : *inst_env)) {
+        if (overrides_.count(path)) {
+          throw ModelError(p.range, fmt::format("--param {}: '{}' is a string parameter; --param "
+                                                "sets numbers only",
+                                                path, p.name));
+        }
+        b = Binding::string(*text);
       } else {
         b.kind = Binding::kConst;
         auto ov = overrides_.find(path);
+        const lang::Expr* from = arg ? arg : p.default_value.get();
         if (ov != overrides_.end()) {
           b.value = ov->second;
           used_overrides_.insert(path);
-        } else if (arg != nullptr) {
-          b.value = constant(*arg, caller);
         } else {
-          b.value = constant(*p.default_value, *inst_env);
+          b.value = constant(*from, arg ? caller : *inst_env);
+        }
+        auto sym = cls.members.find(p.name);
+        if (sym != cls.members.end() && sym->second.type.kind == lang::TypeKind::kInt &&
+            !lang::is_int_value(b.value)) {
+          throw ModelError(
+              ov != overrides_.end() ? p.range : from->range,
+              fmt::format("int parameter '{}' is given {}, which is not an int{}", path, b.value,
+                          ov != overrides_.end() ? " (by --param)" : ""));
         }
       }
       inst.members[p.name] = b;
     }
+  }
+
+  // The text of a string-valued argument (a literal or a string parameter), else nullopt.
+  std::optional<std::string> string_argument(const lang::Expr& e, const Env& env) {
+    EvalContext ctx{model_, nullptr, 0.0, true, nullptr};
+    return string_value(e, env, ctx);
   }
 
   // Creates the members of `cls` (bases first) in `inst`.
@@ -218,10 +240,13 @@ class Instantiator {
       if (arg == nullptr) continue;  // the class's default
       const std::string& name = params[i].name;
       if (params[i].type == lang::TypeKind::kString) {
-        if (arg->kind != lang::ExprKind::kString) {
-          throw ModelError(arg->range, fmt::format("'{}' needs a string literal", name));
+        auto text = string_argument(*arg, caller);
+        if (!text) {
+          throw ModelError(arg->range, fmt::format("'{}' needs a string (a literal or a string "
+                                                   "parameter)",
+                                                   name));
         }
-        na.strings[name] = arg->text;
+        na.strings[name] = *text;
       } else {
         na.numbers[name] = constant(*arg, caller);
       }

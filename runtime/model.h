@@ -53,10 +53,11 @@ struct Variable {
 struct Instance;
 
 struct Binding {
-  enum Kind { kVar, kConst, kObject, kVarArray, kObjArray, kMethod, kFunction };
+  enum Kind { kVar, kConst, kString, kObject, kVarArray, kObjArray, kMethod, kFunction };
   Kind kind = kConst;
   int var = -1;
   double value = 0.0;
+  std::string text;  // kString: a string parameter's value (for print, error, natives)
   Instance* object = nullptr;
   std::vector<int> vars;
   std::vector<Instance*> objects;
@@ -65,6 +66,12 @@ struct Binding {
   static Binding constant(double v) {
     Binding b;
     b.value = v;
+    return b;
+  }
+  static Binding string(std::string t) {
+    Binding b;
+    b.kind = kString;
+    b.text = std::move(t);
     return b;
   }
   static Binding variable(int v) {
