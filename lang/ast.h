@@ -88,6 +88,9 @@ struct Expr {
   ExprPtr a, b, c;
   std::vector<Argument> args;  // kCall
   int derivative_order = 1;    // kDerivative: x' is 1, x'' is 2
+  // Set by the checker: the expression has type int. The runtime checks such values are
+  // whole numbers within the int range (lang::kMaxInt) instead of rounding silently.
+  mutable bool int_typed = false;
 
   Expr(ExprKind k, SourceRange r) : kind(k), range(r) {}
 };

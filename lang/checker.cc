@@ -840,6 +840,7 @@ class Checker {
   }
 
   void tell(const Expr& e) {
+    tell_root_ = &e;
     if (e.kind == ExprKind::kCall) {
       Val v = call(e, /*as_agent=*/true);
       if (v.type.is_error() || v.type.kind == TypeKind::kVoid || v.type.kind == TypeKind::kBool) {
@@ -893,8 +894,20 @@ class Checker {
   }
 
   Val expr(const Expr& e) {
+    Val v = expr_type(e);
+    e.int_typed = v.type.kind == TypeKind::kInt;
+    return v;
+  }
+
+  Val expr_type(const Expr& e) {
     switch (e.kind) {
       case ExprKind::kNumber:
+        if (e.is_integer && std::fabs(e.number) > kMaxInt) {
+          diags_.error(e.range, fmt::format("int literal too large: ints are exact up to {} "
+                                            "(2^53 - 1); write a real such as {:.3g}",
+                                            static_cast<long long>(kMaxInt), e.number));
+          return {Type::error(), false};
+        }
         return {Type::of(e.is_integer ? TypeKind::kInt : TypeKind::kReal), false};
       case ExprKind::kBool:
         return {Type::of(TypeKind::kBool), false};
@@ -1149,6 +1162,9 @@ class Checker {
                                             op, to_string(l.type), to_string(r.type)));
           return {Type::error(), var};
         }
+        if (&e == tell_root_ && e.binary_op == BinaryOp::kEq && !e.double_equals) {
+          real_told_to_int(e, l, r);
+        }
         return {Type::of(TypeKind::kBool), var};
       }
       case BinaryOp::kAnd:
@@ -1158,6 +1174,30 @@ class Checker {
         return {Type::of(TypeKind::kBool), var};
     }
     return {Type::error(), var};
+  }
+
+  // An equation that tells a real to an int (`n = 7 / 2`, `n = x` with `int n`, real x)
+  // would make the solver write a real into an int; where the types show it, it is an
+  // error here. "Tells" follows the engine's reading of an equation: it is written for
+  // its left side (`y = n` defines the real y from n; `n = x` the int n from x), and an
+  // equation whose real side is a constant can only determine the int side.
+  void real_told_to_int(const Expr& e, const Val& l, const Val& r) {
+    const bool left_int = l.type.kind == TypeKind::kInt;
+    if (left_int == (r.type.kind == TypeKind::kInt)) return;
+    const Expr& int_side = left_int ? *e.a : *e.b;
+    const Expr& real_side = left_int ? *e.b : *e.a;
+    const Val& int_val = left_int ? l : r;
+    const Val& real_val = left_int ? r : l;
+    if (!int_val.variable) return;  // an int constant: the equation constrains reals
+    const Symbol* s = referenced(int_side);
+    bool int_variable = s && (s->kind == SymbolKind::kVar || s->kind == SymbolKind::kDiscrete);
+    if (!(left_int && int_variable) && real_val.variable) return;
+    std::string what =
+        int_variable ? fmt::format("int {}", s->name) : std::string("an int expression");
+    diags_.error(real_side.range,
+                 fmt::format("cannot tell a real to {}; use floor, ceil, div or mod (and '/' "
+                             "on ints gives a real)",
+                             what));
   }
 
   Val conditional(const Expr& e) {
@@ -1412,6 +1452,7 @@ class Checker {
       {"time", Symbol{SymbolKind::kTime, "time", {}, Type::of(TypeKind::kReal)}},
   };
   const ClassInfo* cls_ = nullptr;
+  const Expr* tell_root_ = nullptr;  // the expression of the tell being checked
   std::vector<const SymbolTable*> scopes_;
   std::unordered_map<const Param*, Type> param_types_;
   std::unordered_map<const Expr*, const Symbol*> resolved_;

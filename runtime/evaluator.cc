@@ -317,6 +317,7 @@ std::string print_text(const Expr& e, const Env& env, EvalContext& ctx) {
   if (auto s = string_value(e, env, ctx)) return *s;
   double v = eval(e, env, ctx);
   if (is_bool(e, env, ctx)) return v != 0.0 ? "true" : "false";
+  if (e.int_typed) return fmt::format("{}", static_cast<long long>(v));  // eval checked it
   return fmt::format("{:.10g}", v + 0.0);
 }
 
@@ -347,7 +348,40 @@ bool is_bool(const Expr& e, const Env& env, EvalContext& ctx) {
   }
 }
 
+namespace {
+
+// The error for an int-typed expression whose value is not an int (lang::is_int_value).
+RunError not_an_int(const Expr& e, double v, const Env& env, EvalContext& ctx) {
+  if (e.kind == ExprKind::kName || e.kind == ExprKind::kMember || e.kind == ExprKind::kIndex) {
+    Ref r = resolve(e, env, ctx);
+    if (r.kind == Ref::kVar) {
+      return RunError(e.range, fmt::format("int variable '{}' holds {}, which is not an int (an "
+                                           "equation gave it a real: use floor, ceil, div or "
+                                           "mod)",
+                                           ctx.model.vars[static_cast<size_t>(r.var)].path, v));
+    }
+  }
+  if (std::isfinite(v) && std::floor(v) == v) {
+    return RunError(e.range, fmt::format("int overflow: this int expression is {}, beyond the "
+                                         "int range (+-{}, 2^53 - 1)",
+                                         v, static_cast<long long>(lang::kMaxInt)));
+  }
+  return RunError(e.range, fmt::format("this int expression is {}, which is not an int", v));
+}
+
+double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx);
+
+}  // namespace
+
 double eval(const Expr& e, const Env& env, EvalContext& ctx) {
+  double v = eval_unchecked(e, env, ctx);
+  if (e.int_typed && !lang::is_int_value(v)) throw not_an_int(e, v, env, ctx);
+  return v;
+}
+
+namespace {
+
+double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
   auto need_variable_free = [&](const char* what) {
     if (ctx.constant_only) {
       throw ModelError(e.range, fmt::format("{} cannot be used here: this value must be a "
@@ -489,9 +523,27 @@ double eval(const Expr& e, const Env& env, EvalContext& ctx) {
   return NAN;
 }
 
+solver::ExprId lower_unchecked(const Expr& e, const Env& env, LowerContext& lc);
+
+}  // namespace
+
 bool eval_bool(const Expr& e, const Env& env, EvalContext& ctx) { return eval(e, env, ctx) != 0.0; }
 
+// An int-typed part of an equation that folds to a constant is checked like a direct
+// evaluation (`n = 9007199254740991 + 1` is an overflow, not 2^53).
 solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
+  solver::ExprId id = lower_unchecked(e, env, lc);
+  if (e.int_typed) {
+    if (auto k = lc.pool.constant_value(id); k && !lang::is_int_value(*k)) {
+      throw not_an_int(e, *k, env, lc.eval);
+    }
+  }
+  return id;
+}
+
+namespace {
+
+solver::ExprId lower_unchecked(const Expr& e, const Env& env, LowerContext& lc) {
   auto& pool = lc.pool;
   auto& ctx = lc.eval;
   switch (e.kind) {
@@ -658,6 +710,8 @@ solver::ExprId lower(const Expr& e, const Env& env, LowerContext& lc) {
   }
   return pool.zero();
 }
+
+}  // namespace
 
 void for_each_atom(const Expr& e, const std::function<void(const Expr&)>& f) {
   switch (e.kind) {

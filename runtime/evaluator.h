@@ -73,8 +73,8 @@ double eval(const lang::Expr& e, const Env& env, EvalContext& ctx);
 /// The text of a string expression (a literal, or a name of a string parameter); nullopt
 /// when `e` is not a string.
 std::optional<std::string> string_value(const lang::Expr& e, const Env& env, EvalContext& ctx);
-/// A print or error argument as printed: strings as they are, bools as true/false,
-/// numbers with 10 significant digits.
+/// A print or error argument as printed: strings as they are, bools as true/false, ints
+/// in full, reals with 10 significant digits.
 std::string print_text(const lang::Expr& e, const Env& env, EvalContext& ctx);
 bool eval_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
 /// True when `e` has type bool (a comparison, a logical operator, a bool variable...).

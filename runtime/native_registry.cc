@@ -2,11 +2,17 @@
 
 #include <stdexcept>
 
+#include "lang/builtins.h"
+
 namespace hcc::runtime {
 
 void NativeRegistry::add_function(NativeFunction f) {
   if (!f.value || !f.gradient) {
     throw std::logic_error("native function '" + f.decl.name + "' needs a value and a gradient");
+  }
+  if (lang::is_builtin_name(f.decl.name)) {
+    throw std::logic_error("native function '" + f.decl.name +
+                           "' has the name of a builtin (lang/builtins.h)");
   }
   std::string name = f.decl.name;
   if (!functions_.emplace(name, std::move(f)).second) {
