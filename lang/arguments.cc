@@ -33,10 +33,16 @@ BoundArguments bind_arguments(const std::vector<ParamSpec>& params,
       std::count_if(args.begin(), args.end(), [](const Argument& a) { return a.name.empty(); }));
   bool seen_named = false;
   bool reported_too_many = false;
+  bool reported_positional_after_named = false;
   size_t positional = 0;
   for (const auto& a : args) {
     if (a.name.empty()) {
       if (seen_named) {
+        if (reported_positional_after_named) {
+          out.unbound.push_back(&a);
+          continue;
+        }
+        reported_positional_after_named = true;
         error(a.value->range,
               fmt::format("a positional argument cannot follow a named one (in the call of {})",
                           site.what),
@@ -70,6 +76,14 @@ BoundArguments bind_arguments(const std::vector<ParamSpec>& params,
       std::vector<std::string> names;
       for (const auto& p : params) names.push_back(p.name);
       std::string hint = closest_name(a.name, names);
+      // A parameter list is short: also guess a parameter that abbreviates the name or
+      // that the name abbreviates (`high` for `hi`, `rad` for `radius`).
+      for (size_t i = 0; hint.empty() && i < names.size(); ++i) {
+        const std::string& p = names[i];
+        const std::string& shorter = p.size() < a.name.size() ? p : a.name;
+        const std::string& longer = p.size() < a.name.size() ? a.name : p;
+        if (shorter.size() >= 2 && longer.compare(0, shorter.size(), shorter) == 0) hint = p;
+      }
       error(a.name_range,
             hint.empty() ? fmt::format("{} has no parameter '{}'", site.what, a.name)
                          : fmt::format("{} has no parameter '{}'; did you mean '{}'?", site.what,

@@ -231,13 +231,32 @@ std::vector<const Expr*> bind_call(const std::vector<lang::ParamSpec>& params,
 
 namespace {
 
-// The arguments of a call of a native function, one per parameter, by name or position.
+// True when every argument is positional and there is one per parameter: the binding is
+// the identity, and the hot path of direct evaluation skips the binder (and its messages).
+bool plain_call(const Expr& call, size_t params) {
+  if (call.args.size() != params) return false;
+  for (const auto& a : call.args) {
+    if (!a.name.empty()) return false;
+  }
+  return true;
+}
+
+std::vector<const Expr*> plain_arguments(const Expr& call) {
+  std::vector<const Expr*> out;
+  out.reserve(call.args.size());
+  for (const auto& a : call.args) out.push_back(a.value.get());
+  return out;
+}
+
+// The arguments of a call of a native function, one per parameter, by name or position
+// (native functions have no defaults: NativeRegistry::add_function refuses them).
 std::vector<const Expr*> native_arguments(const NativeFunction& f, const Expr& call) {
+  if (plain_call(call, f.decl.params.size())) return plain_arguments(call);
   auto bound = bind_call(lang::param_specs(f.decl.params), call.args,
                          {fmt::format("function '{}'", f.decl.name), call.range, {}, true});
   for (size_t i = 0; i < bound.size(); ++i) {
-    if (bound[i] == nullptr) {
-      throw RunError(call.range, fmt::format("not supported yet: a default for parameter '{}' "
+    if (bound[i] == nullptr) {  // a native object's function declared with a default
+      throw RunError(call.range, fmt::format("not supported yet: the default of parameter '{}' "
                                              "of native function '{}'",
                                              f.decl.params[i].name, f.decl.name));
     }
@@ -246,11 +265,13 @@ std::vector<const Expr*> native_arguments(const NativeFunction& f, const Expr& c
 }
 
 std::vector<const Expr*> builtin_arguments(const lang::BuiltinFunction& bf, const Expr& call) {
+  if (plain_call(call, bf.params.size())) return plain_arguments(call);
   return bind_call(lang::param_specs(bf.params), call.args,
                    {fmt::format("function '{}'", bf.name), call.range, {}, true});
 }
 
 std::vector<const Expr*> function_arguments(const lang::Node& fn, const Expr& call) {
+  if (plain_call(call, fn.params.size())) return plain_arguments(call);
   return bind_call(lang::param_specs(fn.params), call.args,
                    {fmt::format("function '{}'", fn.name), call.range, fn.name_range, true});
 }

@@ -14,6 +14,12 @@ void NativeRegistry::add_function(NativeFunction f) {
     throw std::logic_error("native function '" + f.decl.name +
                            "' has the name of a builtin (lang/builtins.h)");
   }
+  for (const auto& p : f.decl.params) {
+    if (p.has_default) {
+      throw std::logic_error("native function '" + f.decl.name + "': parameter '" + p.name +
+                             "' has a default; not supported yet (value() takes every argument)");
+    }
+  }
   std::string name = f.decl.name;
   if (!functions_.emplace(name, std::move(f)).second) {
     throw std::logic_error("native function '" + name + "' registered twice");

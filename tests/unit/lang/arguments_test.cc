@@ -66,7 +66,9 @@ TEST(BindArguments, MissingParameterWithDefaultUsesDefault) {
 
 TEST(BindArguments, ReportsEachMistake) {
   EXPECT_THAT(messages(bind_arguments(kClamp, args_of({"x", "high", "lo"}), kSite)),
-              ElementsAre("function 'clamp' has no parameter 'high'"));
+              ElementsAre("function 'clamp' has no parameter 'high'; did you mean 'hi'?"));
+  EXPECT_THAT(messages(bind_arguments(kClamp, args_of({"", "", "speed"}), kSite)),
+              ElementsAre("function 'clamp' has no parameter 'speed'"));
   EXPECT_THAT(messages(bind_arguments(kClamp, args_of({"x", "loo", "hi"}), kSite)),
               ElementsAre("function 'clamp' has no parameter 'loo'; did you mean 'lo'?"));
   EXPECT_THAT(messages(bind_arguments(kClamp, args_of({"", "", "", ""}), kSite)),
