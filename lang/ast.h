@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "lang/source.h"
+#include "lang/types.h"
 
 namespace hcc::lang {
 
@@ -88,6 +89,11 @@ struct Expr {
   ExprPtr a, b, c;
   std::vector<Argument> args;  // kCall
   int derivative_order = 1;    // kDerivative: x' is 1, x'' is 2
+  // Set by the checker: the expression's type (kError until checked). The runtime uses it
+  // as it is (bool or number, and int values checked to be whole numbers within
+  // lang::kMaxInt instead of rounded silently).
+  mutable TypeKind type = TypeKind::kError;
+  bool int_typed() const { return type == TypeKind::kInt; }
 
   Expr(ExprKind k, SourceRange r) : kind(k), range(r) {}
 };

@@ -9,6 +9,9 @@
 #include <set>
 #include <unordered_map>
 
+#include "lang/arguments.h"
+#include "lang/builtins.h"
+
 namespace hcc::lang {
 
 const Symbol* ClassInfo::find(const std::string& n) const {
@@ -78,24 +81,6 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
 }
 
 namespace {
-
-struct MathBuiltin {
-  const char* name;
-  size_t arity;
-};
-constexpr MathBuiltin kMath[] = {
-    {"sin", 1},   {"cos", 1},  {"tan", 1},   {"asin", 1},  {"acos", 1}, {"atan", 1},
-    {"atan2", 2}, {"exp", 1},  {"log", 1},   {"log10", 1}, {"sqrt", 1}, {"abs", 1},
-    {"min", 2},   {"max", 2},  {"floor", 1}, {"ceil", 1},  {"sign", 1}, {"hypot", 2},
-    {"sinh", 1},  {"cosh", 1}, {"tanh", 1},  {"pow", 2},
-};
-
-const MathBuiltin* find_math(const std::string& n) {
-  for (const auto& m : kMath) {
-    if (n == m.name) return &m;
-  }
-  return nullptr;
-}
 
 // What an expression's check yields: its type, and whether its value can change during
 // a run (it mentions a variable, `time`, a derivative or `prev`).
@@ -214,7 +199,7 @@ class Checker {
     const char* what = nullptr;
     if (name == "time") {
       what = "the builtin clock";
-    } else if (name == "prev" || name == "print" || name == "error" || find_math(name)) {
+    } else if (is_builtin_name(name)) {
       what = "a builtin function";
     } else if (native_functions_.count(name)) {
       what = "a native function";
@@ -476,7 +461,16 @@ class Checker {
   void precompute_signatures(const std::vector<NodePtr>& items) {
     for (const auto& item : items) {
       if (item->kind == NodeKind::kMethod || item->kind == NodeKind::kFunction) {
-        param_table(item->params, /*report_duplicates=*/true);
+        SymbolTable params = param_table(item->params, /*report_duplicates=*/true);
+        if (item->kind != NodeKind::kFunction) continue;
+        for (const auto& p : item->params) {
+          auto it = params.find(p.name);
+          if (it == params.end() || it->second.type.kind != TypeKind::kString) continue;
+          diags_.error(p.range, fmt::format("not supported yet: string parameter '{}' of a "
+                                            "function (a function computes a number; pass "
+                                            "strings to classes and methods)",
+                                            p.name));
+        }
       }
     }
   }
@@ -543,7 +537,7 @@ class Checker {
     for (const auto& [k, x] : result_.globals) v.push_back(k);
     for (const auto& [k, x] : native_functions_) v.push_back(k);
     for (const auto& [k, x] : builtins_) v.push_back(k);
-    for (const auto& m : kMath) v.push_back(m.name);
+    for (const auto& b : builtin_functions()) v.push_back(b.name);
     v.push_back("prev");
     v.push_back("print");
     v.push_back("error");
@@ -846,6 +840,7 @@ class Checker {
   }
 
   void tell(const Expr& e) {
+    tell_root_ = &e;
     if (e.kind == ExprKind::kCall) {
       Val v = call(e, /*as_agent=*/true);
       if (v.type.is_error() || v.type.kind == TypeKind::kVoid || v.type.kind == TypeKind::kBool) {
@@ -899,14 +894,20 @@ class Checker {
   }
 
   Val expr(const Expr& e) {
-    Val v = expr_untyped(e);
-    result_.expr_types[&e] = v.type.kind;
+    Val v = expr_type(e);
+    e.type = v.type.kind;
     return v;
   }
 
-  Val expr_untyped(const Expr& e) {
+  Val expr_type(const Expr& e) {
     switch (e.kind) {
       case ExprKind::kNumber:
+        if (e.is_integer && std::fabs(e.number) > kMaxInt) {
+          diags_.error(e.range, fmt::format("int literal too large: ints are exact up to {} "
+                                            "(2^53 - 1); write a real such as {:.3g}",
+                                            static_cast<long long>(kMaxInt), e.number));
+          return {Type::error(), false};
+        }
         return {Type::of(e.is_integer ? TypeKind::kInt : TypeKind::kReal), false};
       case ExprKind::kBool:
         return {Type::of(TypeKind::kBool), false};
@@ -975,7 +976,7 @@ class Checker {
         diags_.error(e.range, fmt::format("'{}' is a class, not a value", e.text));
         return {Type::error(), false};
       }
-      if (find_math(e.text) || e.text == "prev" || e.text == "print" || e.text == "error") {
+      if (is_builtin_name(e.text) && e.text != "time") {
         diags_.error(e.range,
                      fmt::format("'{}' is a builtin function; call it with arguments", e.text));
         return {Type::error(), false};
@@ -1162,6 +1163,9 @@ class Checker {
                                             op, to_string(l.type), to_string(r.type)));
           return {Type::error(), var};
         }
+        if (&e == tell_root_ && e.binary_op == BinaryOp::kEq && !e.double_equals) {
+          real_told_to_int(e, l, r);
+        }
         return {Type::of(TypeKind::kBool), var};
       }
       case BinaryOp::kAnd:
@@ -1171,6 +1175,30 @@ class Checker {
         return {Type::of(TypeKind::kBool), var};
     }
     return {Type::error(), var};
+  }
+
+  // An equation that tells a real to an int (`n = 7 / 2`, `n = x` with `int n`, real x)
+  // would make the solver write a real into an int; where the types show it, it is an
+  // error here. "Tells" follows the engine's reading of an equation: it is written for
+  // its left side (`y = n` defines the real y from n; `n = x` the int n from x), and an
+  // equation whose real side is a constant can only determine the int side.
+  void real_told_to_int(const Expr& e, const Val& l, const Val& r) {
+    const bool left_int = l.type.kind == TypeKind::kInt;
+    if (left_int == (r.type.kind == TypeKind::kInt)) return;
+    const Expr& int_side = left_int ? *e.a : *e.b;
+    const Expr& real_side = left_int ? *e.b : *e.a;
+    const Val& int_val = left_int ? l : r;
+    const Val& real_val = left_int ? r : l;
+    if (!int_val.variable) return;  // an int constant: the equation constrains reals
+    const Symbol* s = referenced(int_side);
+    bool int_variable = s && (s->kind == SymbolKind::kVar || s->kind == SymbolKind::kDiscrete);
+    if (!(left_int && int_variable) && real_val.variable) return;
+    std::string what =
+        int_variable ? fmt::format("int {}", s->name) : std::string("an int expression");
+    diags_.error(real_side.range,
+                 fmt::format("cannot tell a real to {}; use floor, ceil, div or mod (and '/' "
+                             "on ints gives a real)",
+                             what));
   }
 
   Val conditional(const Expr& e) {
@@ -1255,84 +1283,33 @@ class Checker {
     return sig;
   }
 
-  // Matches arguments to parameters (positional first, then by name) and checks types.
-  void check_args(const std::vector<ParamSig>& sig, const std::vector<Argument>& args,
-                  SourceRange call_range, const std::string& what, SourceRange decl_range,
-                  bool allow_named) {
-    std::vector<const Argument*> bound(sig.size(), nullptr);
-    bool seen_named = false;
-    size_t positional = 0;
-    bool ok = true;
-    for (const auto& a : args) {
-      if (a.name.empty()) {
-        if (seen_named) {
-          diags_.error(a.value->range, "a positional argument cannot follow a named one");
-          ok = false;
-          continue;
-        }
-        if (positional >= sig.size()) {
-          auto* d = diags_.error(
-              a.value->range, fmt::format("too many arguments for {}: it takes {}, given {}", what,
-                                          sig.size(), count_positional(args)));
-          if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
-          return;
-        }
-        bound[positional++] = &a;
-        continue;
-      }
-      seen_named = true;
-      if (!allow_named) {
-        diags_.error(a.name_range, "named arguments are not allowed here");
-        ok = false;
-        continue;
-      }
-      auto it =
-          std::find_if(sig.begin(), sig.end(), [&](const ParamSig& p) { return p.name == a.name; });
-      if (it == sig.end()) {
-        std::vector<std::string> names;
-        for (const auto& p : sig) names.push_back(p.name);
-        std::string hint = closest_name(a.name, names);
-        auto* d = diags_.error(
-            a.name_range, hint.empty() ? fmt::format("{} has no parameter '{}'", what, a.name)
-                                       : fmt::format("{} has no parameter '{}'; did you mean '{}'?",
-                                                     what, a.name, hint));
-        if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
-        ok = false;
-        continue;
-      }
-      size_t k = static_cast<size_t>(it - sig.begin());
-      if (bound[k] != nullptr) {
-        diags_.error(a.name_range,
-                     fmt::format("parameter '{}' of {} is given twice", a.name, what));
-        ok = false;
-        continue;
-      }
-      bound[k] = &a;
+  // Binds arguments to parameters (lang/arguments.h: the rule the runtime uses too),
+  // reports what does not bind, and checks each bound argument's type. Returns the
+  // bound arguments' values (null where none), for the caller's own type rules.
+  std::vector<std::optional<Val>> check_args(const std::vector<ParamSig>& sig,
+                                             const std::vector<Argument>& args,
+                                             SourceRange call_range, const std::string& what,
+                                             SourceRange decl_range, bool allow_named) {
+    std::vector<ParamSpec> specs;
+    for (const auto& p : sig) specs.push_back({p.name, p.has_default, p.range});
+    BoundArguments bound =
+        bind_arguments(specs, args, CallSite{what, call_range, decl_range, allow_named});
+    for (const auto& err : bound.errors) {
+      auto* d = diags_.error(err.where, err.message);
+      for (const auto& [where, text] : err.notes) Diagnostics::note(d, where, text);
     }
+    std::vector<std::optional<Val>> vals(sig.size());
     for (size_t k = 0; k < sig.size(); ++k) {
-      if (bound[k] == nullptr) {
-        if (!sig[k].has_default && ok) {
-          auto* d = diags_.error(
-              call_range,
-              fmt::format("missing argument '{}' for {} (it has no default)", sig[k].name, what));
-          SourceRange where = sig[k].range.valid() ? sig[k].range : decl_range;
-          if (where.valid()) Diagnostics::note(d, where, "parameter declared here");
-        }
-        continue;
-      }
-      Val v = expr(*bound[k]->value);
-      expect_assignable(sig[k].type, v.type, bound[k]->value->range,
+      const Argument* a = bound.by_param[k];
+      if (a == nullptr) continue;
+      Val v = expr(*a->value);
+      expect_assignable(sig[k].type, v.type, a->value->range,
                         fmt::format("argument '{}' of {}", sig[k].name, what));
+      vals[k] = v;
     }
     // Arguments that were not bound (errors above) are still checked for their own errors.
-    for (const auto& a : args) {
-      if (std::find(bound.begin(), bound.end(), &a) == bound.end()) expr(*a.value);
-    }
-  }
-
-  static size_t count_positional(const std::vector<Argument>& args) {
-    return static_cast<size_t>(
-        std::count_if(args.begin(), args.end(), [](const Argument& a) { return a.name.empty(); }));
+    for (const Argument* a : bound.unbound) expr(*a->value);
+    return vals;
   }
 
   void arity_exact(const std::string& fname, size_t want, const Expr& e) {
@@ -1371,23 +1348,8 @@ class Checker {
           }
           return {Type::of(TypeKind::kVoid), true};
         }
-        if (const MathBuiltin* m = find_math(n)) {
-          arity_exact(n, m->arity, e);
-          bool var = false;
-          for (const auto& a : e.args) {
-            if (!a.name.empty())
-              diags_.error(a.name_range, "math functions take no named arguments");
-            Val v = expr(*a.value);
-            var = var || v.variable;
-            if (!v.type.is_error() && !v.type.is_numeric()) {
-              diags_.error(a.value->range,
-                           fmt::format("'{}' needs numbers, found {}", n, to_string(v.type)));
-            }
-          }
-          return {Type::of(TypeKind::kReal), var};
-        }
+        if (const BuiltinFunction* bf = find_builtin(n)) return builtin_call(*bf, e);
         std::vector<std::string> fns;
-        for (const auto& m : kMath) fns.push_back(m.name);
         for (const auto& name : visible_names()) fns.push_back(name);
         std::string hint = closest_name(n, fns);
         diags_.error(callee.range,
@@ -1410,6 +1372,29 @@ class Checker {
     }
     diags_.error(callee.range, "only functions and methods can be called");
     return {Type::error(), true};
+  }
+
+  // A builtin function (lang/builtins.h): its parameters bind like any call's.
+  Val builtin_call(const BuiltinFunction& bf, const Expr& e) {
+    const size_t want = bf.params.size();
+    bool named = std::any_of(e.args.begin(), e.args.end(),
+                             [](const Argument& a) { return !a.name.empty(); });
+    if (!named && e.args.size() != want) {
+      arity_exact(bf.name, want, e);
+      for (const auto& a : e.args) expr(*a.value);
+      return {Type::error(), true};
+    }
+    std::vector<ParamSig> sig;
+    for (const auto& p : bf.params) sig.push_back({p.name, Type::of(p.type), false, {}});
+    auto vals = check_args(sig, e.args, e.range, fmt::format("function '{}'", bf.name), {}, true);
+    bool var = false, ints = true;
+    for (const auto& v : vals) {
+      if (!v) continue;
+      var = var || v->variable;
+      ints = ints && v->type.kind == TypeKind::kInt;
+    }
+    TypeKind result = bf.int_when_int_args && ints ? TypeKind::kInt : bf.result;
+    return {Type::of(result), var};
   }
 
   Val call_symbol(const Symbol& s, const Expr& e, SourceRange callee_range,
@@ -1468,6 +1453,7 @@ class Checker {
       {"time", Symbol{SymbolKind::kTime, "time", {}, Type::of(TypeKind::kReal)}},
   };
   const ClassInfo* cls_ = nullptr;
+  const Expr* tell_root_ = nullptr;  // the expression of the tell being checked
   std::vector<const SymbolTable*> scopes_;
   std::unordered_map<const Param*, Type> param_types_;
   std::unordered_map<const Expr*, const Symbol*> resolved_;

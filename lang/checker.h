@@ -17,7 +17,6 @@
 #include <memory>
 #include <set>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "lang/ast.h"
@@ -76,15 +75,7 @@ struct CheckResult {
   /// The declarations (var, new) whose variable appears differentiated (`x'`) anywhere:
   /// exactly these are continuous states. Keyed by declaration, never by name.
   std::set<const Declarator*> differentiated;
-  /// The type of every checked expression.
-  std::unordered_map<const Expr*, TypeKind> expr_types;
   bool ok = false;
-
-  /// The checked type of `e` (kError when the checker did not see it).
-  TypeKind type_of(const Expr& e) const {
-    auto it = expr_types.find(&e);
-    return it == expr_types.end() ? TypeKind::kError : it->second;
-  }
 };
 
 /// Checks every program of `comp` (imports first). Errors go to `diags`.

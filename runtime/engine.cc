@@ -716,17 +716,11 @@ struct Engine::Impl {
     env->self = m.object;
     env->call_site = e.range;
     env->caller = call.env;
+    auto bound = bind_call(lang::param_specs(method.params), e.args,
+                           {fmt::format("method '{}'", method.name), e.range, method.name_range});
     for (size_t i = 0; i < method.params.size(); ++i) {
       const lang::Param& p = method.params[i];
-      const Expr* arg = nullptr;
-      size_t positional = 0;
-      for (const auto& a : e.args) {
-        if (a.name.empty()) {
-          if (positional++ == i) arg = a.value.get();
-        } else if (a.name == p.name) {
-          arg = a.value.get();
-        }
-      }
+      const Expr* arg = bound[i];
       if (arg != nullptr && p.type.base == lang::BaseType::kClass) {
         Ref r = resolve(*arg, *call.env, c);  // an object argument binds the object
         Binding b;
@@ -735,10 +729,9 @@ struct Engine::Impl {
         env->locals[p.name] = b;
         continue;
       }
-      if (p.type.base == lang::BaseType::kString) {
-        throw RunError(p.range,
-                       "not supported yet: string parameters of methods (a string "
-                       "can only be passed to print or error directly)");
+      if (auto text = string_value(arg ? *arg : *p.default_value, arg ? *call.env : *env, c)) {
+        env->locals[p.name] = Binding::string(*text);
+        continue;
       }
       double v = arg ? eval(*arg, *call.env, c) : eval(*p.default_value, *env, c);
       env->locals[p.name] = Binding::constant(v);
@@ -764,15 +757,8 @@ struct Engine::Impl {
     std::string line;
     auto c = ctx();
     for (size_t i = 0; i < e.args.size(); ++i) {
-      const Expr& a = *e.args[i].value;
       if (i > 0) line += " ";
-      if (a.kind == ExprKind::kString) {
-        line += a.text;
-      } else {
-        double v = eval(a, *job.env, c);
-        line += is_bool(a, *job.env, c) ? (v != 0.0 ? "true" : "false")
-                                        : fmt::format("{:.10g}", v + 0.0);
-      }
+      line += print_text(*e.args[i].value, *job.env, c);
     }
     if (e.a->text == "error") {
       RunError err(job.node->range, fmt::format("at t = {}: {}", t, line));
@@ -1360,9 +1346,7 @@ struct Engine::Impl {
     const Node& n = *job.node;
     auto atoms_of = [&](const Expr& g) {
       parts.envs.push_back(job.env);
-      for_each_atom(g, model.checked, [&](const Expr& a) {
-        parts.atoms.push_back({&a, job.env.get()});
-      });
+      for_each_atom(g, [&](const Expr& a) { parts.atoms.push_back({&a, job.env.get()}); });
     };
     switch (n.kind) {
       case NodeKind::kTell: {
@@ -1701,9 +1685,7 @@ struct Engine::Impl {
     for (const auto& w : watchers) {
       if (alive(w.scope) && !w.done) {
         parts.envs.push_back(w.env);
-        for_each_atom(*w.cond, model.checked, [&](const Expr& a) {
-          parts.atoms.push_back({&a, w.env.get()});
-        });
+        for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
       }
     }
     zero_atoms.clear();

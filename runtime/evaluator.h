@@ -9,11 +9,13 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "lang/arguments.h"
 #include "runtime/model.h"
 #include "runtime/native_registry.h"
 #include "solver/expr.h"
@@ -22,7 +24,18 @@ namespace hcc::runtime {
 
 /// What a reference expression (x, a.b, w[i]) names.
 struct Ref {
-  enum Kind { kNone, kVar, kConst, kObject, kVarArray, kObjArray, kMethod, kFunction, kTime };
+  enum Kind {
+    kNone,
+    kVar,
+    kConst,
+    kString,
+    kObject,
+    kVarArray,
+    kObjArray,
+    kMethod,
+    kFunction,
+    kTime
+  };
   Kind kind = kNone;
   int var = -1;
   double value = 0.0;
@@ -61,9 +74,22 @@ struct EvalContext {
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
+
+/// The argument expression for each parameter of a call (null: the parameter's default),
+/// by lang::bind_arguments, the rule the checker applied. A call the checker would have
+/// refused throws RunError (ModelError when `model_error`) at the first problem.
+std::vector<const lang::Expr*> bind_call(const std::vector<lang::ParamSpec>& params,
+                                         const std::vector<lang::Argument>& args,
+                                         const lang::CallSite& site, bool model_error = false);
 /// `obj.f` where obj is a native object: its bound function, else null.
 const NativeFunction* native_member(const lang::Expr& callee, const Env& env, EvalContext& ctx);
 double eval(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// The text of a string expression (a literal, or a name of a string parameter); nullopt
+/// when `e` is not a string.
+std::optional<std::string> string_value(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// A print or error argument as printed: strings as they are, bools as true/false, ints
+/// in full, reals with 10 significant digits.
+std::string print_text(const lang::Expr& e, const Env& env, EvalContext& ctx);
 bool eval_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
 /// True when `e` has type bool (a comparison, a logical operator, a bool variable...).
 bool is_bool(const lang::Expr& e, const Env& env, EvalContext& ctx);
@@ -87,7 +113,6 @@ solver::ExprId lower(const lang::Expr& e, const Env& env, LowerContext& ctx);
 
 /// Calls `f` for each comparison atom of a bool guard (the candidates for root functions).
 /// Bool equalities (`flag = x > 1`) are looked into, by the checker's types.
-void for_each_atom(const lang::Expr& e, const lang::CheckResult* types,
-                   const std::function<void(const lang::Expr&)>& f);
+void for_each_atom(const lang::Expr& e, const std::function<void(const lang::Expr&)>& f);
 
 }  // namespace hcc::runtime

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "runtime/evaluator.h"
@@ -108,22 +109,34 @@ class Instantiator {
     return model_.add_var(std::move(v));
   }
 
+  // A variable whose initial value is a constant (numbers and parameters) starts the run
+  // at it, so prev(x) at the creation instant is that value (docs/semantics.md). An
+  // initial value that reads variables or time is only known once the creation instant
+  // is solved: the variable starts at 0 (false) and the initial value's equation sets it.
+  void start_at_initial_value(int var, const lang::Expr& init, const Env& env) {
+    double v = 0.0;
+    try {
+      v = constant(init, env);
+    } catch (const RunError&) {
+      return;  // not a constant; the creation instant evaluates (and reports) it
+    }
+    Variable& x = model_.vars[static_cast<size_t>(var)];
+    if (x.type == lang::TypeKind::kBool) v = v != 0.0 ? 1.0 : 0.0;
+    x.value = v;
+    x.left = v;
+  }
+
   // Binds a class's parameters in `inst` from `args` evaluated in `caller`.
   void bind_params(Instance& inst, const lang::ClassInfo& cls,
                    const std::vector<lang::Argument>& args, const Env& caller,
                    const EnvPtr& inst_env) {
     const lang::Node& n = *cls.node;
+    auto bound = bind_call(lang::param_specs(n.params), args,
+                           {fmt::format("class '{}'", cls.name), {}, cls.range, true},
+                           /*model_error=*/true);
     for (size_t i = 0; i < n.params.size(); ++i) {
       const lang::Param& p = n.params[i];
-      const lang::Expr* arg = nullptr;
-      size_t positional = 0;
-      for (const auto& a : args) {
-        if (a.name.empty()) {
-          if (positional++ == i) arg = a.value.get();
-        } else if (a.name == p.name) {
-          arg = a.value.get();
-        }
-      }
+      const lang::Expr* arg = bound[i];
       std::string path = join(inst.path, p.name);
       params_seen_.insert(path);
       Binding b;
@@ -135,20 +148,41 @@ class Instantiator {
         if (r.kind != Ref::kObject) throw ModelError(arg->range, "an object is expected here");
         b.kind = Binding::kObject;
         b.object = r.object;
+      } else if (auto text =
+                     string_argument(arg ? *arg : *p.default_value, arg ? caller : *inst_env)) {
+        if (overrides_.count(path)) {
+          throw ModelError(p.range, fmt::format("--param {}: '{}' is a string parameter; --param "
+                                                "sets numbers only",
+                                                path, p.name));
+        }
+        b = Binding::string(*text);
       } else {
         b.kind = Binding::kConst;
         auto ov = overrides_.find(path);
+        const lang::Expr* from = arg ? arg : p.default_value.get();
         if (ov != overrides_.end()) {
           b.value = ov->second;
           used_overrides_.insert(path);
-        } else if (arg != nullptr) {
-          b.value = constant(*arg, caller);
         } else {
-          b.value = constant(*p.default_value, *inst_env);
+          b.value = constant(*from, arg ? caller : *inst_env);
+        }
+        auto sym = cls.members.find(p.name);
+        if (sym != cls.members.end() && sym->second.type.kind == lang::TypeKind::kInt &&
+            !lang::is_int_value(b.value)) {
+          throw ModelError(
+              ov != overrides_.end() ? p.range : from->range,
+              fmt::format("int parameter '{}' is given {}, which is not an int{}", path, b.value,
+                          ov != overrides_.end() ? " (by --param)" : ""));
         }
       }
       inst.members[p.name] = b;
     }
+  }
+
+  // The text of a string-valued argument (a literal or a string parameter), else nullopt.
+  std::optional<std::string> string_argument(const lang::Expr& e, const Env& env) {
+    EvalContext ctx{model_, nullptr, 0.0, true, nullptr};
+    return string_value(e, env, ctx);
   }
 
   // Creates the members of `cls` (bases first) in `inst`.
@@ -172,22 +206,23 @@ class Instantiator {
       throw ModelError(cls.range, fmt::format("native class '{}' is not available", cls.name));
     NativeArgs na;
     const auto& params = nc->decl.params;  // the registry outlives the check result
-    size_t positional = 0;
-    for (const auto& a : args) {
-      std::string name = a.name;
-      if (name.empty()) {
-        if (positional >= params.size()) continue;  // the checker reported it
-        name = params[positional++].name;
-      }
-      auto p = std::find_if(params.begin(), params.end(),
-                            [&](const lang::NativeParam& q) { return q.name == name; });
-      if (p != params.end() && p->type == lang::TypeKind::kString) {
-        if (a.value->kind != lang::ExprKind::kString) {
-          throw ModelError(a.value->range, fmt::format("'{}' needs a string literal", name));
+    auto bound = bind_call(lang::param_specs(params), args,
+                           {fmt::format("class '{}'", cls.name), {}, {}, true},
+                           /*model_error=*/true);
+    for (size_t i = 0; i < params.size(); ++i) {
+      const lang::Expr* arg = bound[i];
+      if (arg == nullptr) continue;  // the class's default
+      const std::string& name = params[i].name;
+      if (params[i].type == lang::TypeKind::kString) {
+        auto text = string_argument(*arg, caller);
+        if (!text) {
+          throw ModelError(arg->range, fmt::format("'{}' needs a string (a literal or a string "
+                                                   "parameter)",
+                                                   name));
         }
-        na.strings[name] = a.value->text;
+        na.strings[name] = *text;
       } else {
-        na.numbers[name] = constant(*a.value, caller);
+        na.numbers[name] = constant(*arg, caller);
       }
     }
     for (const auto& p : params) {
@@ -220,12 +255,18 @@ class Instantiator {
             for (size_t i = 0; i < n; ++i) {
               int v = new_var(fmt::format("{}[{}]", path, i), item, d);
               b.vars.push_back(v);
-              if (d.init) model_.inits.push_back({v, d.init.get(), env, d.init->range});
+              if (d.init) {
+                model_.inits.push_back({v, d.init.get(), env, d.init->range});
+                start_at_initial_value(v, *d.init, *env);
+              }
             }
           } else {
             b.kind = Binding::kVar;
             b.var = new_var(path, item, d);
-            if (d.init) model_.inits.push_back({b.var, d.init.get(), env, d.init->range});
+            if (d.init) {
+              model_.inits.push_back({b.var, d.init.get(), env, d.init->range});
+              start_at_initial_value(b.var, *d.init, *env);
+            }
           }
           inst.members[d.name] = b;
         }
