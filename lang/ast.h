@@ -4,7 +4,8 @@
 // never restructures it, so every node keeps the SourceRange of the text it came from.
 // Nodes are plain structs owned through unique_ptr; a `kind` tag replaces a visitor so
 // that passes are ordinary switch statements. The tree's depth is bounded by the parser
-// (see Parser::kMaxDepth), so recursive passes cannot overflow the stack.
+// (see kMaxTreeDepth in parser.h), so recursive passes cannot overflow the stack; the
+// destructors free any tree without recursion.
 #pragma once
 
 #include <cstdint>
@@ -90,6 +91,11 @@ struct Expr {
   int derivative_order = 1;    // kDerivative: x' is 1, x'' is 2
 
   Expr(ExprKind k, SourceRange r) : kind(k), range(r) {}
+  /// Frees the subtree without recursion, so that even a tree deeper than the parser's
+  /// cap (built before the cap stopped the parse) cannot overflow the stack.
+  ~Expr();
+  Expr(const Expr&) = delete;
+  Expr& operator=(const Expr&) = delete;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -180,6 +186,9 @@ struct Node {
   NodePtr block;
 
   Node(NodeKind k, SourceRange r) : kind(k), range(r) {}
+  ~Node();  // without recursion, like ~Expr
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
 };
 
 /// One parsed file: its top-level items (imports, classes, declarations, agents).

@@ -17,9 +17,7 @@ void check_depth(ParseContext& ctx, int depth, const SourceRange& r) {
   if (depth <= kMaxTreeDepth || ctx.depth_reported) return;
   ctx.depth_reported = true;
   ctx.fatal = true;
-  ctx.diags.error(r, fmt::format("nesting too deep: more than {} levels of expressions or "
-                                 "agents (split it up with intermediate variables)",
-                                 kMaxTreeDepth));
+  ctx.diags.error(r, nesting_too_deep_message());
 }
 
 ExprPtr make(ExprKind k, SourceRange r) { return std::make_unique<Expr>(k, r); }

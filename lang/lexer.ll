@@ -274,6 +274,13 @@ void scanner_destroy(void* scanner, void* buffer) {
 
 }  // namespace hcc::lang
 
-Parser::symbol_type hcc_lang_next_token(hcc::lang::ParseContext& ctx) {
+Parser::symbol_type hcc_lang_next_token(hcc::lang::ParseContext& ctx, size_t parser_stack_size) {
+  if (!ctx.fatal && parser_stack_size > hcc::lang::kMaxParserStack) {
+    // So many constructs are open at once that the tree would exceed kMaxTreeDepth.
+    ctx.diags.error(ctx.range(ctx.pos, ctx.pos), hcc::lang::nesting_too_deep_message());
+    ctx.fatal = true;
+    ctx.depth_reported = true;
+  }
+  if (ctx.fatal) return Parser::make_END(ctx.range(ctx.pos, ctx.pos));
   return hcc_lang_lex(static_cast<yyscan_t>(ctx.scanner));
 }

@@ -1,5 +1,7 @@
 #include "lang/parser.h"
 
+#include <fmt/format.h>
+
 #include "lang/parse_context.h"
 #include "parser.tab.hh"
 
@@ -7,6 +9,13 @@ namespace hcc::lang {
 
 void* scanner_create(ParseContext& ctx, const std::string& text, void** buffer);
 void scanner_destroy(void* scanner, void* buffer);
+
+std::string nesting_too_deep_message() {
+  return fmt::format(
+      "nesting too deep: more than {} levels of expressions or agents (split it up with "
+      "intermediate variables)",
+      kMaxTreeDepth);
+}
 
 Program parse(const SourceManager& sources, int file, Diagnostics& diags) {
   ParseContext ctx(sources, diags, file);

@@ -32,12 +32,18 @@ namespace hcc::lang { struct ParseContext; }
 
 %code {
 #include "lang/ast_builder.h"
-hcc::lang::yy::BisonParser::symbol_type hcc_lang_next_token(hcc::lang::ParseContext& ctx);
+hcc::lang::yy::BisonParser::symbol_type hcc_lang_next_token(hcc::lang::ParseContext& ctx,
+                                                            size_t parser_stack_size);
 namespace hcc::lang::yy {
-inline BisonParser::symbol_type yylex(hcc::lang::ParseContext& ctx) {
-  return hcc_lang_next_token(ctx);
+inline BisonParser::symbol_type yylex_with_stack(hcc::lang::ParseContext& ctx, size_t n) {
+  return hcc_lang_next_token(ctx, n);
 }
 }  // namespace hcc::lang::yy
+// The skeleton fetches each token with `yylex(ctx)` inside BisonParser::parse(), where its
+// stack `yystack_` is in scope: passing the stack's size lets the scanner stop a parse
+// whose unfinished constructs (`- - - ...`, `always always ...`, `a ^ a ^ ...`) pile up
+// past kMaxParserStack *before* any tree is built (Bison's C++ stack has no limit).
+#define yylex(c) yylex_with_stack(c, yystack_.size())
 using namespace hcc::lang;
 using namespace hcc::lang::build;
 
