@@ -30,32 +30,46 @@ bool ClassInfo::is_subclass_of(const ClassInfo* other) const {
 
 namespace {
 
-size_t edit_distance(const std::string& a, const std::string& b) {
-  // Optimal string alignment: insertions, deletions, substitutions and swaps of two
-  // neighbouring letters each cost 1 (so "trun" is one edit from "turn"). Case is ignored.
+// Names longer than this get no "did you mean": a suggestion for a 30 KB identifier helps
+// nobody, and the distance costs time proportional to the product of the lengths.
+constexpr size_t kMaxSuggestLength = 64;
+
+// The edit distance of `a` and `b` if it is at most `cutoff`, else cutoff + 1. Optimal
+// string alignment: insertions, deletions, substitutions and swaps of two neighbouring
+// letters each cost 1 (so "trun" is one edit from "turn"). Case is ignored. Three rows of
+// the matrix (the swap looks two rows back), and it stops once a whole row exceeds the
+// cut-off, so memory is O(|b|) and time O(|a| |b|) with both at most kMaxSuggestLength.
+size_t edit_distance(const std::string& a, const std::string& b, size_t cutoff) {
   auto eq = [](char x, char y) {
     return std::tolower(static_cast<unsigned char>(x)) ==
            std::tolower(static_cast<unsigned char>(y));
   };
   const size_t n = a.size(), m = b.size();
-  std::vector<std::vector<size_t>> d(n + 1, std::vector<size_t>(m + 1));
-  for (size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (size_t j = 0; j <= m; ++j) d[0][j] = j;
+  if ((n > m ? n - m : m - n) > cutoff) return cutoff + 1;
+  std::vector<size_t> before(m + 1), prev(m + 1), cur(m + 1);
+  for (size_t j = 0; j <= m; ++j) prev[j] = j;
   for (size_t i = 1; i <= n; ++i) {
+    cur[0] = i;
+    size_t row_min = cur[0];
     for (size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min(
-          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
       if (i > 1 && j > 1 && eq(a[i - 1], b[j - 2]) && eq(a[i - 2], b[j - 1])) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        cur[j] = std::min(cur[j], before[j - 2] + 1);
       }
+      row_min = std::min(row_min, cur[j]);
     }
+    if (row_min > cutoff) return cutoff + 1;
+    std::swap(before, prev);
+    std::swap(prev, cur);
   }
-  return d[n][m];
+  return std::min(prev[m], cutoff + 1);
 }
 
 }  // namespace
 
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates) {
+  if (name.size() > kMaxSuggestLength) return {};
   // Names of one or two letters only get a guess that keeps their first letter (rr -> r,
   // h1 -> h0, but not t -> a); longer names allow one edit per three letters.
   const bool short_name = name.size() <= 2;
@@ -63,15 +77,16 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
   std::string best;
   size_t best_d = limit + 1;
   for (const auto& c : candidates) {
-    if (c == name) continue;
+    if (c == name || c.size() > kMaxSuggestLength) continue;
     if (short_name && (c.empty() || std::tolower(static_cast<unsigned char>(c[0])) !=
                                         std::tolower(static_cast<unsigned char>(name[0])))) {
       continue;
     }
-    size_t d = edit_distance(name, c);
+    size_t d = edit_distance(name, c, best_d - 1);
     if (d < best_d) {
       best_d = d;
       best = c;
+      if (best_d == 0) break;  // the same name but for case: nothing is closer
     }
   }
   return best;
@@ -160,6 +175,7 @@ class Checker {
     for (auto& [name, cls] : result_.classes) {
       if (cls->node != nullptr) collect_members(*cls);
     }
+    check_recursive_classes();
     for (auto& [name, cls] : result_.classes) {
       if (cls->node != nullptr) check_class(*cls);
     }
@@ -236,22 +252,28 @@ class Checker {
   }
 
   void collect_globals() {
+    // Classes first: a top-level object may be declared before its class (`D d; ...
+    // class D { ... }`), and its type must still be the class, not an error.
+    for (const auto& prog : comp_.programs) {
+      for (const auto& item : prog.items) {
+        if (item->kind != NodeKind::kClass) continue;
+        auto it = result_.classes.find(item->name);
+        if (it != result_.classes.end()) {
+          duplicate("class", item->name, item->name_range, it->second->range);
+          continue;
+        }
+        auto info = std::make_unique<ClassInfo>();
+        info->name = item->name;
+        info->node = item.get();
+        info->range = item->name_range;
+        result_.classes[item->name] = std::move(info);
+      }
+    }
     for (const auto& prog : comp_.programs) {
       for (const auto& item : prog.items) {
         switch (item->kind) {
-          case NodeKind::kClass: {
-            auto it = result_.classes.find(item->name);
-            if (it != result_.classes.end()) {
-              duplicate("class", item->name, item->name_range, it->second->range);
-              break;
-            }
-            auto info = std::make_unique<ClassInfo>();
-            info->name = item->name;
-            info->node = item.get();
-            info->range = item->name_range;
-            result_.classes[item->name] = std::move(info);
+          case NodeKind::kClass:
             break;
-          }
           case NodeKind::kMethod:
             diags_.error(item->name_range,
                          fmt::format("method '{}' is outside a class: methods belong to a class "
@@ -379,9 +401,45 @@ class Checker {
     return t;
   }
 
-  static long long literal_size(const Expr& e) {
-    if (e.kind == ExprKind::kNumber && e.is_integer) return static_cast<long long>(e.number);
-    return -1;
+  // The element count of `x[size]` when the size is an int constant, else -1 (unknown
+  // until instantiation, e.g. a class parameter).
+  static long long literal_size(const Expr& e) { return constant_int(e).value_or(-1); }
+
+  // The value of an int expression made only of int literals, unary `-`/`+` and binary
+  // `+ - *` (so `v[-1]` and `v[2 * 3]` are known here), or nullopt. Recursion is bounded
+  // by kMaxTreeDepth; an overflow gives nullopt (the run reports it).
+  static std::optional<long long> constant_int(const Expr& e) {
+    switch (e.kind) {
+      case ExprKind::kNumber:
+        if (e.is_integer) return static_cast<long long>(e.number);
+        return std::nullopt;
+      case ExprKind::kUnary: {
+        auto v = constant_int(*e.a);
+        if (!v || e.unary_op == UnaryOp::kNot) return std::nullopt;
+        if (e.unary_op == UnaryOp::kPlus) return v;
+        long long r = 0;
+        if (__builtin_sub_overflow(0LL, *v, &r)) return std::nullopt;
+        return r;
+      }
+      case ExprKind::kBinary: {
+        if (e.binary_op != BinaryOp::kAdd && e.binary_op != BinaryOp::kSub &&
+            e.binary_op != BinaryOp::kMul) {
+          return std::nullopt;
+        }
+        auto l = constant_int(*e.a);
+        if (!l) return std::nullopt;
+        auto r = constant_int(*e.b);
+        if (!r) return std::nullopt;
+        long long v = 0;
+        bool overflow = e.binary_op == BinaryOp::kAdd   ? __builtin_add_overflow(*l, *r, &v)
+                        : e.binary_op == BinaryOp::kSub ? __builtin_sub_overflow(*l, *r, &v)
+                                                        : __builtin_mul_overflow(*l, *r, &v);
+        if (overflow) return std::nullopt;
+        return v;
+      }
+      default:
+        return std::nullopt;
+    }
   }
 
   const ClassInfo* find_class(const std::string& n) const {
@@ -470,6 +528,76 @@ class Checker {
     cls_ = &cls;
     precompute_signatures(n.block->items);
     cls_ = nullptr;
+  }
+
+  // A class whose objects contain (through object fields, arrays of them and base
+  // classes) an object of the same class could never be built: instantiation would not
+  // end. Reported once per cycle, at the field (or `extends`) that closes it. Depth-first
+  // search with an explicit stack: a chain of 100,000 classes does not recurse.
+  void check_recursive_classes() {
+    struct Edge {
+      const ClassInfo* to;
+      SourceRange where;
+      std::string field;  // empty for a base class
+    };
+    std::map<const ClassInfo*, std::vector<Edge>> edges;
+    for (const auto& [name, cls] : result_.classes) {
+      if (cls->node == nullptr) continue;
+      auto& out = edges[cls.get()];
+      if (cls->base != nullptr) out.push_back({cls->base, cls->node->base_range, {}});
+      for (const auto& [member, sym] : cls->members) {
+        if (sym.kind == SymbolKind::kObject && sym.type.cls != nullptr) {
+          out.push_back({sym.type.cls, sym.range, member});
+        }
+      }
+    }
+    enum Color { kWhite, kGrey, kBlack };
+    std::map<const ClassInfo*, Color> color;
+    struct Frame {
+      const ClassInfo* cls;
+      size_t next = 0;
+    };
+    for (const auto& [name, root] : result_.classes) {
+      if (root->node == nullptr || color[root.get()] != kWhite) continue;
+      std::vector<Frame> stack{{root.get()}};
+      color[root.get()] = kGrey;
+      while (!stack.empty()) {
+        Frame& f = stack.back();
+        const auto& out = edges[f.cls];
+        if (f.next == out.size()) {
+          color[f.cls] = kBlack;
+          stack.pop_back();
+          continue;
+        }
+        const Edge& e = out[f.next++];
+        Color c = color[e.to];
+        if (c == kWhite) {
+          color[e.to] = kGrey;
+          stack.push_back({e.to});
+        } else if (c == kGrey) {
+          report_recursive_class(stack, e.to, e.where, e.field);
+        }
+      }
+    }
+  }
+
+  template <typename Frames>
+  void report_recursive_class(const Frames& stack, const ClassInfo* to, SourceRange where,
+                              const std::string& field) {
+    std::string chain;
+    bool on = false;
+    for (const auto& f : stack) {
+      if (f.cls == to) on = true;
+      if (on) chain += f.cls->name + " -> ";
+    }
+    chain += to->name;
+    const ClassInfo* from = stack.back().cls;
+    std::string what = field.empty() ? fmt::format("class '{}' extends '{}'", from->name, to->name)
+                                     : fmt::format("field '{}' of class '{}' is of class '{}'",
+                                                   field, from->name, to->name);
+    diags_.error(where, fmt::format("recursive class: {} ({}), so an object of '{}' would "
+                                    "contain itself without end",
+                                    what, chain, to->name));
   }
 
   // Parameter types of methods and functions, known before any call is checked.
@@ -666,8 +794,11 @@ class Checker {
                    fmt::format("an array size must be an int, found {}", to_string(v.type)));
     } else if (v.variable) {
       diags_.error(e.range, "an array size must be a constant (a number or a parameter)");
-    } else if (e.kind == ExprKind::kNumber && e.number < 1) {
-      diags_.error(e.range, "an array needs at least one element");
+    } else if (auto n = constant_int(e); n && *n < 1) {
+      diags_.error(e.range, n == 0 ? std::string("an array needs at least one element")
+                                   : fmt::format("an array needs at least one element, "
+                                                 "found a size of {}",
+                                                 *n));
     }
   }
 
@@ -700,6 +831,21 @@ class Checker {
       }
       return *it->second;
     }
+    if (function_chain_ >= kMaxFunctionChain) {
+      diags_.error(fn.name_range,
+                   fmt::format("functions call each other too deeply: '{}' is the {}th in a "
+                               "chain of calls (the limit is {})",
+                               fn.name, function_chain_ + 1, kMaxFunctionChain));
+      function_types_[&fn] = Type::error();
+      return Type::error();
+    }
+    ++function_chain_;
+    Type t = function_body_type(fn, owner);
+    --function_chain_;
+    return t;
+  }
+
+  Type function_body_type(const Node& fn, const ClassInfo* owner) {
     function_types_[&fn] = std::nullopt;
     auto saved_scopes = scopes_;
     const ClassInfo* saved_cls = cls_;
@@ -735,7 +881,7 @@ class Checker {
 
   // ------------------------------------------------------------------ agents
 
-  void agent(const Node& n) {
+  void agent_at(const Node& n) {
     if (diags_.at_limit()) return;
     switch (n.kind) {
       case NodeKind::kTell:
@@ -898,7 +1044,35 @@ class Checker {
         r, fmt::format("{} must be {}, found {}{}", what, to_string(to), to_string(from), hint));
   }
 
+  // The checker recurses once per level of an expression or agent and, at a call of a
+  // function not yet typed, into that function's body: kMaxCheckNesting bounds the sum.
+  bool nesting_ok(SourceRange r) {
+    if (nesting_ < kMaxCheckNesting) return true;
+    if (!nesting_reported_) {
+      nesting_reported_ = true;
+      diags_.error(r, fmt::format("nesting too deep: more than {} levels of expressions and "
+                                  "agents, counting the bodies of the functions they call",
+                                  kMaxCheckNesting));
+    }
+    return false;
+  }
+
   Val expr(const Expr& e) {
+    if (!nesting_ok(e.range)) return {Type::error(), true};
+    ++nesting_;
+    Val v = expr_at(e);
+    --nesting_;
+    return v;
+  }
+
+  void agent(const Node& n) {
+    if (!nesting_ok(n.range)) return;
+    ++nesting_;
+    agent_at(n);
+    --nesting_;
+  }
+
+  Val expr_at(const Expr& e) {
     switch (e.kind) {
       case ExprKind::kNumber:
         return {Type::of(e.is_integer ? TypeKind::kInt : TypeKind::kReal), false};
@@ -1034,8 +1208,8 @@ class Checker {
                    fmt::format("only arrays can be indexed; this is a {}", to_string(base.type)));
       return {Type::error(), true};
     }
-    auto k = constant_value(*e.b);
-    if (k && (*k < 0 || (base.type.size >= 0 && *k >= static_cast<double>(base.type.size)))) {
+    auto k = constant_int(*e.b);
+    if (k && (*k < 0 || (base.type.size >= 0 && *k >= base.type.size))) {
       diags_.error(
           e.b->range,
           base.type.size >= 0
@@ -1461,6 +1635,9 @@ class Checker {
       {"time", Symbol{SymbolKind::kTime, "time", {}, Type::of(TypeKind::kReal)}},
   };
   const ClassInfo* cls_ = nullptr;
+  int nesting_ = 0;         // recursion depth of expr() and agent()
+  int function_chain_ = 0;  // functions being typed, each inside the previous
+  bool nesting_reported_ = false;
   std::vector<const SymbolTable*> scopes_;
   std::unordered_map<const Param*, Type> param_types_;
   std::unordered_map<const Expr*, const Symbol*> resolved_;

@@ -73,6 +73,14 @@ struct CheckResult {
   bool ok = false;
 };
 
+/// How deeply the checker may recurse: the parser caps one tree at kMaxTreeDepth levels,
+/// but typing a call checks the called function's body in place, so a chain of functions
+/// (f1 calls f2 calls f3 ...) adds up. Three trees' worth stays well inside the stack.
+inline constexpr int kMaxCheckNesting = 3000;
+/// Functions typed one inside another (f1's body calls f2, whose body calls f3 ...): each
+/// costs the checker a few kilobytes of stack, so such a chain is cut at this length.
+inline constexpr int kMaxFunctionChain = 200;
+
 /// Checks every program of `comp` (imports first). Errors go to `diags`.
 CheckResult check(const Compilation& comp, const NativeDecls& natives, Diagnostics& diags);
 
