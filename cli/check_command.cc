@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <ostream>
 
@@ -39,14 +40,37 @@ CheckedProgram::CheckedProgram(int max_errors) : diags(sources, max_errors) {
   natives = registry.declarations();
 }
 
+std::string model_display_name(const std::string& file) {
+  return file == kStdinFile ? std::string(kStdinName) : file;
+}
+
 bool CheckedProgram::load(const std::string& file, const std::vector<std::string>& include_dirs,
                           std::ostream& err) {
   lang::DiskFileSource disk;
   lang::LoadOptions options;
   options.search_path = import_search_path(include_dirs);
-  if (!lang::load_program(file, disk, options, sources, diags, comp)) {
-    err << fmt::format("hcc: error: cannot read '{}': no such file or not a regular file\n", file);
-    return false;
+  if (file == kStdinFile) {
+    // The model comes from a pipe or a redirect: same size limit, imports relative to the
+    // working directory (the folder of `<stdin>` is empty).
+    lang::ReadResult r = lang::read_descriptor(0, options.max_file_bytes);
+    if (r.status == lang::ReadResult::Status::kError) {
+      err << fmt::format("hcc: error: cannot read the model from standard input: {}\n", r.error);
+      return false;
+    }
+    if (r.status == lang::ReadResult::Status::kTooLarge) {
+      diags.error(
+          {sources.add(std::string(kStdinName), ""), {1, 1}, {1, 1}},
+          fmt::format("file too large (more than the limit of {} bytes)", options.max_file_bytes));
+      return true;
+    }
+    lang::load_program_text(std::string(kStdinName), std::move(r.text), disk, options, sources,
+                            diags, comp);
+  } else {
+    std::string why;
+    if (!lang::load_program(file, disk, options, sources, diags, comp, &why)) {
+      err << fmt::format("hcc: error: cannot read '{}': {}\n", file, why);
+      return false;
+    }
   }
   if (!diags.has_errors()) checked = lang::check(comp, natives, diags);
   return true;
@@ -55,13 +79,17 @@ bool CheckedProgram::load(const std::string& file, const std::vector<std::string
 bool CheckedProgram::print_diagnostics(const std::string& file, std::ostream& err) const {
   diags.print(err);
   if (!diags.has_errors()) return false;
-  err << fmt::format("{}: {} error{}\n", file, diags.error_count(),
+  err << fmt::format("{}: {} error{}\n", model_display_name(file), diags.error_count(),
                      diags.error_count() == 1 ? "" : "s");
   return true;
 }
 
 int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err) {
   int exit_code = kExitOk;
+  if (std::count(options.files.begin(), options.files.end(), kStdinFile) > 1) {
+    err << "hcc: error: '-' (standard input) can be given only once\n";
+    return kExitUsage;
+  }
   for (const auto& file : options.files) {
     CheckedProgram program(options.max_errors);
     if (!program.load(file, options.include_dirs, err)) {
@@ -75,7 +103,7 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
     if (failed) {
       exit_code = kExitModelError;
     } else if (!options.quiet) {
-      out << fmt::format("{}: ok\n", file);
+      out << fmt::format("{}: ok\n", model_display_name(file));
     }
   }
   return exit_code;

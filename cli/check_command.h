@@ -4,6 +4,7 @@
 
 #include <iosfwd>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lang/checker.h"
@@ -12,6 +13,13 @@
 #include "runtime/native_registry.h"
 
 namespace hcc::cli {
+
+/// The model file name that means standard input (`hcc check -`, `hcc run -`), and what
+/// diagnostics call it.
+inline constexpr std::string_view kStdinFile = "-";
+inline constexpr std::string_view kStdinName = "<stdin>";
+/// `<stdin>` for "-", else the file name.
+std::string model_display_name(const std::string& file);
 
 struct CheckOptions {
   std::vector<std::string> files;
@@ -36,7 +44,8 @@ struct CheckedProgram {
   lang::CheckResult checked;
 
   explicit CheckedProgram(int max_errors);
-  /// Loads and checks `file`; false (after saying so on `err`) if it cannot be read.
+  /// Loads and checks `file` ("-": standard input); false (after saying so on `err`) if
+  /// it cannot be read.
   bool load(const std::string& file, const std::vector<std::string>& include_dirs,
             std::ostream& err);
   /// Prints the diagnostics, and a count line when there are errors; true if there are.

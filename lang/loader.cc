@@ -2,10 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
+#include <string_view>
 
 #include "lang/parser.h"
 
@@ -13,14 +18,81 @@ namespace hcc::lang {
 
 namespace fs = std::filesystem;
 
-std::optional<std::string> DiskFileSource::read(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return std::nullopt;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+namespace {
+
+// Why a path that is not a regular file cannot be a model.
+std::string not_a_file(mode_t mode) {
+  if (S_ISDIR(mode)) return "is a directory, not a model file";
+  if (S_ISFIFO(mode)) {
+    return "is a pipe (FIFO), not a regular file; give '-' to read a model from standard input";
+  }
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "is a device, not a regular file";
+  if (S_ISSOCK(mode)) return "is a socket, not a regular file";
+  return "is not a regular file";
+}
+
+std::string errno_reason(int err) {
+  switch (err) {
+    case ENOENT:
+    case ENOTDIR:
+      return "no such file";
+    case EACCES:
+    case EPERM:
+      return "permission denied";
+    default:
+      return std::strerror(err);
+  }
+}
+
+}  // namespace
+
+ReadResult read_descriptor(int fd, size_t max_bytes) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return ReadResult::failed(errno_reason(errno));
+  if (S_ISDIR(st.st_mode)) return ReadResult::failed(not_a_file(st.st_mode));
+  if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > max_bytes) {
+    return {ReadResult::Status::kTooLarge, {}, {}, static_cast<uint64_t>(st.st_size)};
+  }
+  std::string text;
+  if (S_ISREG(st.st_mode) && st.st_size > 0) text.reserve(static_cast<size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return ReadResult::failed(fmt::format("read error: {}", std::strerror(errno)));
+    }
+    if (n == 0) break;
+    // A file that grows, or one of /proc whose size says 0, is cut at the limit.
+    if (text.size() + static_cast<size_t>(n) > max_bytes) {
+      return {ReadResult::Status::kTooLarge, {}, {}, 0};
+    }
+    text.append(buf, static_cast<size_t>(n));
+  }
+  return ReadResult::ok(std::move(text));
+}
+
+ReadResult DiskFileSource::read(const std::string& path, size_t max_bytes) {
+  // stat first: opening a FIFO would wait for a writer, and opening a device may act.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    int err = errno;
+    ReadResult r = ReadResult::failed(errno_reason(err));
+    if (err == ENOENT || err == ENOTDIR) r.status = ReadResult::Status::kNotFound;
+    return r;
+  }
+  if (!S_ISREG(st.st_mode)) return ReadResult::failed(not_a_file(st.st_mode));
+  int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return ReadResult::failed(errno_reason(errno));
+  struct stat st2 {};
+  ReadResult r;
+  if (::fstat(fd, &st2) != 0 || !S_ISREG(st2.st_mode)) {  // replaced since the stat
+    r = ReadResult::failed(not_a_file(st2.st_mode));
+  } else {
+    r = read_descriptor(fd, max_bytes);
+  }
+  ::close(fd);
+  return r;
 }
 
 std::string DiskFileSource::canonical(const std::string& path) {
@@ -30,14 +102,18 @@ std::string DiskFileSource::canonical(const std::string& path) {
 }
 
 bool DiskFileSource::exists(const std::string& path) {
-  std::error_code ec;
-  return fs::is_regular_file(path, ec);
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) return true;
+  return errno != ENOENT && errno != ENOTDIR;  // e.g. EACCES: there, but not readable
 }
 
-std::optional<std::string> MemoryFileSource::read(const std::string& path) {
+ReadResult MemoryFileSource::read(const std::string& path, size_t max_bytes) {
   auto it = files_.find(canonical(path));
-  if (it == files_.end()) return std::nullopt;
-  return it->second;
+  if (it == files_.end()) return {ReadResult::Status::kNotFound, {}, "no such file", 0};
+  if (it->second.size() > max_bytes) {
+    return {ReadResult::Status::kTooLarge, {}, {}, it->second.size()};
+  }
+  return ReadResult::ok(it->second);
 }
 
 std::string MemoryFileSource::canonical(const std::string& path) {
@@ -54,12 +130,10 @@ class Loader {
   // Parses a file's text and then its imports, depth first; appends it after them.
   void load(const std::string& key, const std::string& display, std::string text) {
     if (text.size() > options_.max_file_bytes) {
-      int id = sources_.add(display, "");
-      diags_.error({id, {1, 1}, {1, 1}}, fmt::format("file too large ({} bytes; the limit is {})",
-                                                     text.size(), options_.max_file_bytes));
-      if (out_.main_file < 0) out_.main_file = id;
+      too_large(display, text.size());
       return;
     }
+    if (text.starts_with(kUtf8Bom)) text.erase(0, kUtf8Bom.size());
     int id = sources_.add(display, std::move(text));
     if (out_.main_file < 0) out_.main_file = id;
     state_[key] = kLoading;
@@ -118,13 +192,41 @@ class Loader {
       }
       return;  // already loaded: imports are loaded once
     }
-    auto text = fs_.read(found);
-    if (!text) {
-      diags_.error(imp.name_range, fmt::format("cannot read imported file \"{}\"", found));
+    if (static_cast<int>(stack_.size()) >= kMaxImportDepth) {
+      diags_.error(imp.name_range,
+                   fmt::format("imports nested too deeply: more than {} files in one chain of "
+                               "imports (from {} through {})",
+                               kMaxImportDepth, stack_.front(), stack_.back()));
       return;
     }
-    load(key, found, std::move(*text));
+    ReadResult r = fs_.read(found, options_.max_file_bytes);
+    switch (r.status) {
+      case ReadResult::Status::kOk:
+        load(key, found, std::move(r.text));
+        return;
+      case ReadResult::Status::kTooLarge:
+        too_large(found, r.size);
+        return;
+      default:
+        diags_.error(imp.name_range,
+                     fmt::format("cannot read imported file \"{}\": {}", found, r.error));
+    }
   }
+
+ public:
+  // A file over the size limit: an error at its first line (it is added without text).
+  void too_large(const std::string& display, uint64_t size) {
+    int id = sources_.add(display, "");
+    diags_.error({id, {1, 1}, {1, 1}},
+                 size > 0 ? fmt::format("file too large ({} bytes; the limit is {})", size,
+                                        options_.max_file_bytes)
+                          : fmt::format("file too large (more than the limit of {} bytes)",
+                                        options_.max_file_bytes));
+    if (out_.main_file < 0) out_.main_file = id;
+  }
+
+ private:
+  static constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 
   FileSource& fs_;
   const LoadOptions& options_;
@@ -138,12 +240,20 @@ class Loader {
 }  // namespace
 
 bool load_program(const std::string& main_path, FileSource& fs, const LoadOptions& options,
-                  SourceManager& sources, Diagnostics& diags, Compilation& out) {
-  auto text = fs.read(main_path);
-  if (!text) return false;
-  Loader(fs, options, sources, diags, out)
-      .load(fs.canonical(main_path), main_path, std::move(*text));
-  return true;
+                  SourceManager& sources, Diagnostics& diags, Compilation& out, std::string* why) {
+  ReadResult r = fs.read(main_path, options.max_file_bytes);
+  Loader loader(fs, options, sources, diags, out);
+  switch (r.status) {
+    case ReadResult::Status::kOk:
+      loader.load(fs.canonical(main_path), main_path, std::move(r.text));
+      return true;
+    case ReadResult::Status::kTooLarge:
+      loader.too_large(main_path, r.size);
+      return true;
+    default:
+      if (why != nullptr) *why = r.error;
+      return false;
+  }
 }
 
 void load_program_text(const std::string& name, std::string text, FileSource& fs,
