@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <ostream>
 
 namespace hcc::lang {
@@ -41,18 +42,47 @@ const char* severity_name(Severity s) {
   return "error";
 }
 
-// Non-printable bytes in a source line would garble the terminal; show them as '?'.
-std::string printable(std::string_view line) {
+// The length of the well-formed UTF-8 sequence at `s[i]` (RFC 3629: no overlong forms, no
+// surrogates, nothing past U+10FFFF), or 0 if the bytes there are not one.
+size_t utf8_length(std::string_view s, size_t i) {
+  auto at = [&](size_t k) { return k < s.size() ? static_cast<unsigned char>(s[k]) : 0u; };
+  unsigned c = at(i);
+  auto cont = [](unsigned b) { return b >= 0x80 && b <= 0xBF; };
+  if (c >= 0xC2 && c <= 0xDF) return cont(at(i + 1)) ? 2 : 0;
+  if (c >= 0xE0 && c <= 0xEF) {
+    unsigned lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    return at(i + 1) >= lo && at(i + 1) <= hi && cont(at(i + 2)) ? 3 : 0;
+  }
+  if (c >= 0xF0 && c <= 0xF4) {
+    unsigned lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    return at(i + 1) >= lo && at(i + 1) <= hi && cont(at(i + 2)) && cont(at(i + 3)) ? 4 : 0;
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::string terminal_safe(std::string_view text, std::vector<int>* widths) {
   std::string s;
-  s.reserve(line.size());
-  for (char c : line) {
-    auto u = static_cast<unsigned char>(c);
-    s.push_back((u == '\t' || (u >= 0x20 && u != 0x7f)) ? c : '?');
+  s.reserve(text.size());
+  if (widths != nullptr) widths->assign(text.size(), 0);
+  for (size_t i = 0; i < text.size();) {
+    auto u = static_cast<unsigned char>(text[i]);
+    size_t n = u < 0x80 ? 1 : utf8_length(text, i);
+    if (u == '\t' || (u >= 0x20 && u < 0x7f) || n > 1) {
+      s.append(text.substr(i, n));  // printable ASCII, a tab, or a whole UTF-8 character
+      if (widths != nullptr) (*widths)[i] = 1;
+      i += n;
+      continue;
+    }
+    s += fmt::format("\\x{:02X}", u);  // a control byte or a byte of broken UTF-8
+    if (widths != nullptr) (*widths)[i] = 4;
+    ++i;
   }
   return s;
 }
 
-}  // namespace
+namespace {}  // namespace
 
 std::string Diagnostics::render(const Diagnostic& d) const {
   std::string out;
@@ -63,17 +93,24 @@ std::string Diagnostics::render(const Diagnostic& d) const {
     }
     const auto& r = x.range;
     out += fmt::format("{}:{}:{}: {}: {}\n", sources_.name(r.file), r.begin.line, r.begin.column,
-                       severity_name(x.severity), x.message);
-    std::string line = printable(sources_.line_text(r.file, r.begin.line));
-    if (line.size() > 400) return;  // a minified or binary line: the location is enough
+                       severity_name(x.severity), terminal_safe(x.message));
+    std::string_view raw = sources_.line_text(r.file, r.begin.line);
+    if (raw.size() > 400) return;  // a minified or binary line: the location is enough
+    std::vector<int> widths;       // display cells of each byte of the line
+    std::string line = terminal_safe(raw, &widths);
     out += "  " + line + "\n";
     std::string caret(2, ' ');
-    for (int i = 1; i < r.begin.column && static_cast<size_t>(i) <= line.size(); ++i) {
-      caret.push_back(line[static_cast<size_t>(i - 1)] == '\t' ? '\t' : ' ');
+    auto begin = static_cast<size_t>(std::max(r.begin.column, 1) - 1);  // byte offsets
+    size_t end = r.end.line == r.begin.line ? static_cast<size_t>(std::max(r.end.column, 1) - 1)
+                                            : raw.size();
+    for (size_t i = 0; i < begin && i < raw.size(); ++i) {
+      caret.append(static_cast<size_t>(widths[i]), raw[i] == '\t' ? '\t' : ' ');
     }
     caret.push_back('^');
-    int end_col = (r.end.line == r.begin.line) ? r.end.column : static_cast<int>(line.size()) + 1;
-    for (int i = r.begin.column + 1; i < end_col; ++i) caret.push_back('~');
+    int tildes = -1;  // the caret stands for the first cell
+    for (size_t i = begin; i < end && i < raw.size(); ++i) tildes += widths[i];
+    if (end > raw.size()) tildes += static_cast<int>(end - std::max(begin, raw.size()));
+    if (tildes > 0) caret.append(static_cast<size_t>(tildes), '~');
     out += caret + "\n";
   };
   one(d);

@@ -14,6 +14,7 @@
 #include <deque>
 #include <iosfwd>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "lang/source.h"
@@ -57,5 +58,10 @@ class Diagnostics {
   int suppressed_ = 0;
   std::deque<Diagnostic> diags_;  // deque: handles stay valid as more arrive
 };
+
+/// `text` made safe for a terminal: printable ASCII, tabs and well-formed UTF-8 stay;
+/// control bytes and bytes of malformed UTF-8 become `\xNN`. With `widths`, also the
+/// number of display cells each input byte takes (0 for the inner bytes of a character).
+std::string terminal_safe(std::string_view text, std::vector<int>* widths = nullptr);
 
 }  // namespace hcc::lang

@@ -43,14 +43,39 @@ TEST(Diagnostics, CapsTheNumberOfErrorsAndSaysSo) {
   EXPECT_NE(out.str().find("2 more errors not shown (limit 3"), std::string::npos);
 }
 
-TEST(Diagnostics, NonPrintableBytesAreMasked) {
+TEST(Diagnostics, NonPrintableBytesAreEscaped) {
   SourceManager sources;
   int f = sources.add("t.hcc", std::string("a\x01"
                                            "b\n",
                                            4));
   Diagnostics diags(sources);
   auto* d = diags.error({f, {1, 2}, {1, 3}}, "m");
-  EXPECT_EQ(diags.render(*d), "t.hcc:1:2: error: m\n  a?b\n   ^\n");
+  // The caret covers the four cells of the escape.
+  EXPECT_EQ(diags.render(*d), "t.hcc:1:2: error: m\n  a\\x01b\n   ^~~~\n");
+}
+
+TEST(Diagnostics, InvalidUtf8IsEscapedAndValidUtf8Kept) {
+  SourceManager sources;
+  // "x = \xFF caf\xC3\xA9 y": a stray byte, then a valid two-byte e-acute, then y at col 13.
+  int f = sources.add("t.hcc", "x = \xFF caf\xC3\xA9 y\n");
+  Diagnostics diags(sources);
+  auto* d = diags.error({f, {1, 13}, {1, 14}}, "bad \xC3(");
+  // Each byte of the source line and message is either kept (ASCII, whole UTF-8) or shown
+  // as \xNN; the caret counts four cells for an escape and one for a character.
+  EXPECT_EQ(diags.render(*d),
+            "t.hcc:1:13: error: bad \\xC3(\n"
+            "  x = \\xFF caf\xC3\xA9 y\n"
+            "                ^\n");  // 2 + len("x = ") + 4 + len(" caf") + 1 + 1 = 16
+}
+
+TEST(Diagnostics, TerminalSafeRejectsOverlongAndSurrogates) {
+  // Independent facts of RFC 3629: C0 80 is an overlong NUL, ED A0 80 a surrogate, F4 90 80
+  // 80 beyond U+10FFFF; E2 82 AC is the euro sign.
+  EXPECT_EQ(terminal_safe("\xC0\x80"), "\\xC0\\x80");
+  EXPECT_EQ(terminal_safe("\xED\xA0\x80"), "\\xED\\xA0\\x80");
+  EXPECT_EQ(terminal_safe("\xF4\x90\x80\x80"), "\\xF4\\x90\\x80\\x80");
+  EXPECT_EQ(terminal_safe("\xE2\x82\xAC"), "\xE2\x82\xAC");
+  EXPECT_EQ(terminal_safe("a\tb\x1b[31m"), "a\tb\\x1B[31m");
 }
 
 }  // namespace
