@@ -126,8 +126,8 @@ TEST(Limits, DeepTreesAreFreedWithoutRecursion) {
     auto root = std::make_unique<Node>(NodeKind::kAlways, SourceRange{});
     Node* n = root.get();
     for (int i = 0; i < 2000000; ++i) {
-      auto child = std::make_unique<Node>(i % 2 ? NodeKind::kAlways : NodeKind::kBlock,
-                                          SourceRange{});
+      auto child =
+          std::make_unique<Node>(i % 2 ? NodeKind::kAlways : NodeKind::kBlock, SourceRange{});
       Node* next = child.get();
       if (n->kind == NodeKind::kBlock) {
         n->items.push_back(std::move(child));
@@ -144,8 +144,7 @@ TEST(Limits, ImportChainsAreBounded) {
   MemoryFileSource fs;
   const int n = 12000;
   for (int i = 1; i < n; ++i) {
-    fs.add("f" + std::to_string(i) + ".hcc",
-           "import \"f" + std::to_string(i + 1) + ".hcc\";\n");
+    fs.add("f" + std::to_string(i) + ".hcc", "import \"f" + std::to_string(i + 1) + ".hcc\";\n");
   }
   fs.add("f" + std::to_string(n) + ".hcc", "var x;\nalways x = 1;\n");
   SourceManager sources;
