@@ -22,11 +22,11 @@ inline constexpr int kMaxBracketDepth = 256;
 /// instantiation, evaluation) recurses once per level, and 1000 levels stay far inside an
 /// 8 MiB thread stack while no hand-written model comes near them.
 inline constexpr int kMaxTreeDepth = 1000;
-/// Symbols on the parser's stack at once. Each level of nesting pushes at most 8 of them
-/// (`forall i in a .. b do` is 7) and brackets, capped above, add at most about 1500, so
-/// a stack this high means a tree deeper than kMaxTreeDepth: the parse stops with the same
-/// message before it builds the tree (1,000,000 unary `-` in a row are refused at the
-/// 10,000th).
+/// Symbols on the parser's stack at once. Each level of tree nesting pushes at most 8 of
+/// them (`sum ( i in a .. b ,` is 8, `forall i in a .. b do` 7) and brackets, capped above,
+/// add at most 7 each (`method m ( p ) { stmts`), about 1800, so a stack this high means a
+/// tree deeper than kMaxTreeDepth: the parse stops with the same message before it builds
+/// the tree (1,000,000 unary `-` in a row are refused at the 10,000th).
 inline constexpr size_t kMaxParserStack = 10 * kMaxTreeDepth;
 
 /// "nesting too deep: more than 1000 levels ...": the one message for both depth limits.

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -52,7 +53,9 @@ int main(int argc, char** argv) {
   }
   std::vector<std::string> args = {hcc};
   args.insert(args.end(), want.args.begin(), want.args.end());
-  args.push_back(file);
+  // `// args: check -`: the case is the model on standard input, not a file argument.
+  bool from_stdin = std::find(want.args.begin(), want.args.end(), "-") != want.args.end();
+  if (!from_stdin) args.push_back(file);
   std::vector<char*> cargs;
   for (auto& a : args) cargs.push_back(a.data());
   cargs.push_back(nullptr);
@@ -61,8 +64,8 @@ int main(int argc, char** argv) {
   if (pid == 0) {
     dup2(out_fd, 1);
     dup2(err_fd, 2);
-    int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, 0);
+    int in = open(from_stdin ? file.c_str() : "/dev/null", O_RDONLY);
+    if (in >= 0) dup2(in, 0);
     execv(hcc.c_str(), cargs.data());
     _exit(127);
   }
