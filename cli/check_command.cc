@@ -58,9 +58,7 @@ bool CheckedProgram::load(const std::string& file, const std::vector<std::string
       return false;
     }
     if (r.status == lang::ReadResult::Status::kTooLarge) {
-      diags.error(
-          {sources.add(std::string(kStdinName), ""), {1, 1}, {1, 1}},
-          fmt::format("file too large (more than the limit of {} bytes)", options.max_file_bytes));
+      lang::load_too_large(std::string(kStdinName), r.size, options, sources, diags, comp);
       return true;
     }
     lang::load_program_text(std::string(kStdinName), std::move(r.text), disk, options, sources,

@@ -450,7 +450,7 @@ class Checker {
   void unknown_class(const std::string& n, SourceRange r) {
     std::vector<std::string> names;
     for (const auto& [k, v] : result_.classes) names.push_back(k);
-    std::string hint = closest_name(n, names);
+    std::string hint = suggest(n, names);
     diags_.error(r, hint.empty() ? fmt::format("unknown class '{}'", n)
                                  : fmt::format("unknown class '{}'; did you mean '{}'?", n, hint));
   }
@@ -657,6 +657,12 @@ class Checker {
     auto b = builtins_.find(n);
     if (b != builtins_.end()) return &b->second;
     return nullptr;
+  }
+
+  // A "did you mean" for the next error, or nothing once errors are no longer shown (past
+  // --max-errors every unknown name would still pay for a search over all names).
+  std::string suggest(const std::string& n, const std::vector<std::string>& candidates) const {
+    return diags_.at_limit() ? std::string() : closest_name(n, candidates);
   }
 
   std::vector<std::string> visible_names() const {
@@ -1148,7 +1154,7 @@ class Checker {
                      fmt::format("'{}' is a builtin function; call it with arguments", e.text));
         return {Type::error(), false};
       }
-      std::string hint = closest_name(e.text, visible_names());
+      std::string hint = diags_.at_limit() ? std::string() : suggest(e.text, visible_names());
       diags_.error(e.range, hint.empty() ? fmt::format("unknown name '{}'", e.text)
                                          : fmt::format("unknown name '{}'; did you mean '{}'?",
                                                        e.text, hint));
@@ -1177,7 +1183,7 @@ class Checker {
       for (const ClassInfo* c = base.cls; c && seen.insert(c).second; c = c->base) {
         for (const auto& [k, v] : c->members) names.push_back(k);
       }
-      std::string hint = closest_name(e.text, names);
+      std::string hint = suggest(e.text, names);
       diags_.error(e.name_range,
                    hint.empty()
                        ? fmt::format("class '{}' has no member '{}'", base.cls->name, e.text)
@@ -1458,7 +1464,7 @@ class Checker {
       if (it == sig.end()) {
         std::vector<std::string> names;
         for (const auto& p : sig) names.push_back(p.name);
-        std::string hint = closest_name(a.name, names);
+        std::string hint = suggest(a.name, names);
         auto* d = diags_.error(
             a.name_range, hint.empty() ? fmt::format("{} has no parameter '{}'", what, a.name)
                                        : fmt::format("{} has no parameter '{}'; did you mean '{}'?",
@@ -1554,9 +1560,11 @@ class Checker {
           return {Type::of(TypeKind::kReal), var};
         }
         std::vector<std::string> fns;
-        for (const auto& m : kMath) fns.push_back(m.name);
-        for (const auto& name : visible_names()) fns.push_back(name);
-        std::string hint = closest_name(n, fns);
+        if (!diags_.at_limit()) {
+          for (const auto& m : kMath) fns.push_back(m.name);
+          for (const auto& name : visible_names()) fns.push_back(name);
+        }
+        std::string hint = suggest(n, fns);
         diags_.error(callee.range,
                      hint.empty()
                          ? fmt::format("unknown function '{}'", n)

@@ -261,6 +261,12 @@ bool load_program(const std::string& main_path, FileSource& fs, const LoadOption
   }
 }
 
+void load_too_large(const std::string& name, uint64_t size, const LoadOptions& options,
+                    SourceManager& sources, Diagnostics& diags, Compilation& out) {
+  DiskFileSource unused;
+  Loader(unused, options, sources, diags, out).too_large(name, size);
+}
+
 void load_program_text(const std::string& name, std::string text, FileSource& fs,
                        const LoadOptions& options, SourceManager& sources, Diagnostics& diags,
                        Compilation& out) {

@@ -102,6 +102,11 @@ bool load_program(const std::string& main_path, FileSource& fs, const LoadOption
                   SourceManager& sources, Diagnostics& diags, Compilation& out,
                   std::string* why = nullptr);
 
+/// Records that the main file `name` is over the size limit (`size` bytes, 0 if not known):
+/// a model error at its first line, as for a file read from disk.
+void load_too_large(const std::string& name, uint64_t size, const LoadOptions& options,
+                    SourceManager& sources, Diagnostics& diags, Compilation& out);
+
 /// Loads a program whose main text is given directly (named `name` in diagnostics; its
 /// imports are looked up relative to the folder of `name`, so `<stdin>` looks in the
 /// working directory).
