@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <set>
 #include <unordered_map>
@@ -124,6 +125,7 @@ struct ParamSig {
   Type type;
   bool has_default = false;
   SourceRange range;
+  bool input_file = false;  // NativeParam::input_file
 };
 
 // "an int", "a real": the article for a type name.
@@ -1412,12 +1414,16 @@ class Checker {
     std::vector<ParamSig> sig;
     for (const auto& p : cls.params) {
       bool def = p.param ? p.param->default_value != nullptr : false;
+      bool input_file = false;
       if (cls.native) {
         for (const auto& np : cls.native->params) {
-          if (np.name == p.name) def = np.has_default;
+          if (np.name == p.name) {
+            def = np.has_default;
+            input_file = np.input_file;
+          }
         }
       }
-      sig.push_back({p.name, p.type, def, p.range});
+      sig.push_back({p.name, p.type, def, p.range, input_file});
     }
     return sig;
   }
@@ -1496,11 +1502,27 @@ class Checker {
       Val v = expr(*bound[k]->value);
       expect_assignable(sig[k].type, v.type, bound[k]->value->range,
                         fmt::format("argument '{}' of {}", sig[k].name, what));
+      if (sig[k].input_file) check_input_file(*bound[k]->value, what);
     }
     // Arguments that were not bound (errors above) are still checked for their own errors.
     for (const auto& a : args) {
       if (std::find(bound.begin(), bound.end(), &a) == bound.end()) expr(*a.value);
     }
+  }
+
+  // A literal path that names nothing: the run would fail when it builds the object. Only
+  // a warning, because the run resolves the path against its own working directory,
+  // which may not be this one.
+  void check_input_file(const Expr& value, const std::string& what) {
+    if (value.kind != ExprKind::kString || value.text.empty()) return;
+    std::error_code ec;
+    auto status = std::filesystem::status(value.text, ec);
+    if (std::filesystem::is_regular_file(status)) return;
+    bool missing = status.type() == std::filesystem::file_type::not_found;
+    diags_.warning(value.range,
+                   fmt::format("{} \"{}\" for {} (relative paths are read from the working "
+                               "directory); the run will fail to read it",
+                               missing ? "no such file" : "not a regular file", value.text, what));
   }
 
   static size_t count_positional(const std::vector<Argument>& args) {

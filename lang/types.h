@@ -44,6 +44,9 @@ struct NativeParam {
   std::string name;
   TypeKind type = TypeKind::kReal;
   bool has_default = false;
+  /// A string naming a file that the native reads when the object is built (a DEM):
+  /// `hcc check` warns when a literal path names no file.
+  bool input_file = false;
 };
 
 /// A function implemented in C++ (value and gradient live in the runtime's registry).

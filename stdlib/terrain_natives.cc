@@ -122,14 +122,14 @@ void register_terrain_classes(runtime::NativeRegistry& r) {
             return Terrain(SlopePatch::right_half(num(a, "x_start", 0.0), num(a, "slope", 0.1),
                                                   num(a, "blend", 0.5), num(a, "z0", 0.0)));
           }));
-  r.add_class(cls(decl("DemTerrain", {{"file", lang::TypeKind::kString, false}},
-                       "a DEM file read through GDAL"),
-                  [](const runtime::NativeArgs& a) {
-                    auto it = a.strings.find("file");
-                    if (it == a.strings.end())
-                      throw TerrainError("DemTerrain needs file = \"...\"");
-                    return Terrain::from_file(it->second);
-                  }));
+  r.add_class(
+      cls(decl("DemTerrain", {{"file", lang::TypeKind::kString, false, /*input_file=*/true}},
+               "a DEM file read through GDAL"),
+          [](const runtime::NativeArgs& a) {
+            auto it = a.strings.find("file");
+            if (it == a.strings.end()) throw TerrainError("DemTerrain needs file = \"...\"");
+            return Terrain::from_file(it->second);
+          }));
   r.add_class(cls(decl("GeneratedTerrain",
                        {real_param("seed"), real_param("size"), real_param("cell"),
                         real_param("craters"), real_param("rocks")},
