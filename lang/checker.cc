@@ -12,9 +12,11 @@
 
 namespace hcc::lang {
 
+// Bases are acyclic and at most kMaxInheritanceDepth deep after checking; the step count
+// is a guard for tables built otherwise.
 const Symbol* ClassInfo::find(const std::string& n) const {
-  std::set<const ClassInfo*> seen;  // bases are acyclic after checking; this is a guard
-  for (const ClassInfo* c = this; c != nullptr && seen.insert(c).second; c = c->base) {
+  int steps = 0;
+  for (const ClassInfo* c = this; c != nullptr && steps++ <= kMaxInheritanceDepth; c = c->base) {
     auto it = c->members.find(n);
     if (it != c->members.end()) return &it->second;
   }
@@ -22,8 +24,8 @@ const Symbol* ClassInfo::find(const std::string& n) const {
 }
 
 bool ClassInfo::is_subclass_of(const ClassInfo* other) const {
-  std::set<const ClassInfo*> seen;
-  for (const ClassInfo* c = this; c != nullptr && seen.insert(c).second; c = c->base) {
+  int steps = 0;
+  for (const ClassInfo* c = this; c != nullptr && steps++ <= kMaxInheritanceDepth; c = c->base) {
     if (c == other) return true;
   }
   return false;
@@ -472,23 +474,57 @@ class Checker {
       }
       cls->base = b;
     }
-    // Cycles through several classes: report once per cycle, at its first class.
-    std::set<const ClassInfo*> reported;
+    // Cycles through several classes: report once per cycle, at its first class (in name
+    // order), and cut it there. Each class is visited once (a chain of 100,000 classes
+    // costs 100,000 steps).
+    std::unordered_map<const ClassInfo*, ClassInfo*> mutable_of;
+    for (auto& [name, cls] : result_.classes) mutable_of[cls.get()] = cls.get();
+    enum State { kUnseen, kOnPath, kDone };
+    std::unordered_map<const ClassInfo*, State> state;
     for (auto& [name, cls] : result_.classes) {
-      std::vector<const ClassInfo*> chain;
+      std::vector<const ClassInfo*> path;
       const ClassInfo* c = cls.get();
-      while (c != nullptr && std::find(chain.begin(), chain.end(), c) == chain.end()) {
-        chain.push_back(c);
+      while (c != nullptr && state[c] == kUnseen) {
+        state[c] = kOnPath;
+        path.push_back(c);
         c = c->base;
       }
-      if (c == cls.get() && reported.count(c) == 0) {
+      if (c != nullptr && state[c] == kOnPath) {
+        auto start = std::find(path.begin(), path.end(), c);
+        auto first = std::min_element(
+            start, path.end(),
+            [](const ClassInfo* x, const ClassInfo* y) { return x->name < y->name; });
         std::string text;
-        for (const auto* x : chain) {
-          text += x->name + " -> ";
-          reported.insert(x);
+        size_t len = static_cast<size_t>(path.end() - start);
+        size_t at = static_cast<size_t>(first - start);
+        for (size_t k = 0; k < len; ++k)
+          text += start[static_cast<std::ptrdiff_t>((at + k) % len)]->name + " -> ";
+        const ClassInfo* head = *first;
+        diags_.error(head->node->base_range,
+                     fmt::format("inheritance cycle: {}{}", text, head->name));
+        mutable_of[head]->base = nullptr;
+      }
+      for (const auto* x : path) state[x] = kDone;
+    }
+    // Depth of each chain of bases: lookups walk it, so it is capped.
+    std::unordered_map<const ClassInfo*, int> depth;
+    for (auto& [name, cls] : result_.classes) {
+      std::vector<const ClassInfo*> path;
+      for (const ClassInfo* c = cls.get(); c != nullptr && !depth.count(c); c = c->base) {
+        path.push_back(c);
+      }
+      int d = path.empty() || path.back()->base == nullptr ? 0 : depth[path.back()->base];
+      for (auto it = path.rbegin(); it != path.rend(); ++it) {
+        d += 1;
+        if (d > kMaxInheritanceDepth) {
+          diags_.error((*it)->node->base_range,
+                       fmt::format("inheritance chain too deep: '{}' would have more than {} "
+                                   "base classes above it",
+                                   (*it)->name, kMaxInheritanceDepth - 1));
+          mutable_of[*it]->base = nullptr;
+          d = 1;
         }
-        diags_.error(cls->node->base_range, fmt::format("inheritance cycle: {}{}", text, name));
-        cls->base = nullptr;
+        depth[*it] = d;
       }
     }
   }

@@ -81,6 +81,10 @@ inline constexpr int kMaxCheckNesting = 3000;
 /// costs the checker a few kilobytes of stack, so such a chain is cut at this length.
 inline constexpr int kMaxFunctionChain = 200;
 
+/// Classes in one chain of `extends` (a class and its bases): every member lookup walks
+/// the chain, and no design needs more than a handful.
+inline constexpr int kMaxInheritanceDepth = 256;
+
 /// Checks every program of `comp` (imports first). Errors go to `diags`.
 CheckResult check(const Compilation& comp, const NativeDecls& natives, Diagnostics& diags);
 

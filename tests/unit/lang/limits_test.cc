@@ -109,6 +109,29 @@ TEST(Limits, DeepBodiesOfChainedFunctionsAreBoundedInTheChecker) {
   EXPECT_TRUE(any_error_contains(c, "nesting too deep: more than 3000 levels of expressions"));
 }
 
+TEST(Limits, LongInheritanceChainsAreCheckedInLinearTimeAndCapped) {
+  // C0 extends C1 extends ... C100000: each class is visited once; the chain is cut every
+  // kMaxInheritanceDepth classes, with an error.
+  std::string text;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    text += "class C" + std::to_string(i) + " extends C" + std::to_string(i + 1) + " { }\n";
+  }
+  text += "class C" + std::to_string(n) + " { var x; }\nC0 c;\n";
+  auto start = std::chrono::steady_clock::now();
+  auto c = check_text(text);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_TRUE(any_error_contains(c, "inheritance chain too deep: 'C"));
+  // Within the cap a chain is fine, and members are found through it.
+  std::string ok;
+  for (int i = 0; i < 200; ++i) {
+    ok += "class D" + std::to_string(i) + " extends D" + std::to_string(i + 1) + " { }\n";
+  }
+  ok += "class D200 { var x; always x = 1; }\nD0 d;\nvar y;\nalways y = d.x;\n";
+  auto fine = check_text(ok);
+  EXPECT_TRUE(fine.errors().empty()) << fine.rendered().substr(0, 400);
+}
+
 TEST(Limits, DeepTreesAreFreedWithoutRecursion) {
   // Far deeper than the parser allows: only an iterative destructor survives this.
   {
