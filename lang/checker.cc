@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <set>
+#include <string_view>
 #include <unordered_map>
 
 namespace hcc::lang {
@@ -1475,10 +1476,13 @@ class Checker {
                   SourceRange call_range, const std::string& what, SourceRange decl_range,
                   bool allow_named) {
     std::vector<const Argument*> bound(sig.size(), nullptr);
+    std::vector<bool> used(args.size(), false);            // args[i] is bound to a parameter
+    std::unordered_map<std::string_view, size_t> by_name;  // filled at the first named one
     bool seen_named = false;
     size_t positional = 0;
     bool ok = true;
-    for (const auto& a : args) {
+    for (size_t i = 0; i < args.size(); ++i) {
+      const Argument& a = args[i];
       if (a.name.empty()) {
         if (seen_named) {
           diags_.error(a.value->range, "a positional argument cannot follow a named one");
@@ -1492,8 +1496,12 @@ class Checker {
           if (decl_range.valid()) Diagnostics::note(d, decl_range, "declared here");
           return;
         }
+        used[i] = true;
         bound[positional++] = &a;
         continue;
+      }
+      if (!seen_named) {
+        for (size_t k = 0; k < sig.size(); ++k) by_name.emplace(sig[k].name, k);
       }
       seen_named = true;
       if (!allow_named) {
@@ -1501,9 +1509,8 @@ class Checker {
         ok = false;
         continue;
       }
-      auto it =
-          std::find_if(sig.begin(), sig.end(), [&](const ParamSig& p) { return p.name == a.name; });
-      if (it == sig.end()) {
+      auto it = by_name.find(a.name);
+      if (it == by_name.end()) {
         std::vector<std::string> names;
         for (const auto& p : sig) names.push_back(p.name);
         std::string hint = suggest(a.name, names);
@@ -1515,13 +1522,14 @@ class Checker {
         ok = false;
         continue;
       }
-      size_t k = static_cast<size_t>(it - sig.begin());
+      size_t k = it->second;
       if (bound[k] != nullptr) {
         diags_.error(a.name_range,
                      fmt::format("parameter '{}' of {} is given twice", a.name, what));
         ok = false;
         continue;
       }
+      used[i] = true;
       bound[k] = &a;
     }
     for (size_t k = 0; k < sig.size(); ++k) {
@@ -1541,8 +1549,8 @@ class Checker {
       if (sig[k].input_file) check_input_file(*bound[k]->value, what);
     }
     // Arguments that were not bound (errors above) are still checked for their own errors.
-    for (const auto& a : args) {
-      if (std::find(bound.begin(), bound.end(), &a) == bound.end()) expr(*a.value);
+    for (size_t i = 0; i < args.size(); ++i) {
+      if (!used[i]) expr(*args[i].value);
     }
   }
 

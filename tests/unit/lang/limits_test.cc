@@ -132,6 +132,25 @@ TEST(Limits, LongInheritanceChainsAreCheckedInLinearTimeAndCapped) {
   EXPECT_TRUE(fine.errors().empty()) << fine.rendered().substr(0, 400);
 }
 
+TEST(Limits, CallsWithManyArgumentsAreCheckedInLinearTime) {
+  // 50,000 parameters, given positionally and by name: matching them must not compare
+  // every argument with every parameter (2.5e9 string comparisons).
+  const int n = 50000;
+  std::string params, positional, named;
+  for (int i = 0; i < n; ++i) {
+    std::string p = "p" + std::to_string(i);
+    params += (i ? ", " : "") + p;
+    positional += std::string(i ? ", " : "") + "1";
+    named += (i ? ", " : "") + p + " = 1";
+  }
+  std::string text = "function f(" + params + ") = p0;\nvar x, y;\nalways x = f(" + positional +
+                     ");\nalways y = f(" + named + ");\n";
+  auto start = std::chrono::steady_clock::now();
+  auto c = check_text(text);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_TRUE(c.errors().empty()) << c.rendered().substr(0, 400);
+}
+
 TEST(Limits, DeepTreesAreFreedWithoutRecursion) {
   // Far deeper than the parser allows: only an iterative destructor survives this.
   {
