@@ -3,9 +3,10 @@
 // A Flex scanner and a Bison LALR(1) parser (lalr1.cc, locations, LAC, custom error
 // messages) build the AST; grammar actions only build nodes. Syntax errors go to
 // Diagnostics with their location and the parser recovers at `;` and `}` so one run
-// reports several. Nesting is capped (kMaxBracketDepth, kMaxTreeDepth) so that hostile
-// input (thousands of brackets) gets a diagnostic instead of a stack overflow in a
-// later recursive pass.
+// reports several. Nesting is capped (kMaxBracketDepth, kMaxTreeDepth, and
+// kMaxParserStack while tokens are read) so that hostile input (thousands of brackets, a
+// million prefix operators) gets a diagnostic instead of a stack overflow in a later
+// recursive pass.
 #pragma once
 
 #include <cstddef>
