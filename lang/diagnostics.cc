@@ -19,6 +19,11 @@ Diagnostic* Diagnostics::error(SourceRange range, std::string message) {
 
 Diagnostic* Diagnostics::warning(SourceRange range, std::string message) {
   if (errors_ >= max_errors_) return nullptr;
+  if (warnings_ >= max_errors_) {  // a generated model could warn a million times
+    ++suppressed_warnings_;
+    return nullptr;
+  }
+  ++warnings_;
   diags_.push_back({Severity::kWarning, range, std::move(message), {}});
   return &diags_.back();
 }
@@ -120,6 +125,10 @@ std::string Diagnostics::render(const Diagnostic& d) const {
 
 void Diagnostics::print(std::ostream& out) const {
   for (const auto& d : diags_) out << render(d);
+  if (suppressed_warnings_ > 0) {
+    out << fmt::format("hcc: note: {} more warning{} not shown (limit {}; see --max-errors)\n",
+                       suppressed_warnings_, suppressed_warnings_ == 1 ? "" : "s", max_errors_);
+  }
   if (suppressed_ > 0) {
     out << fmt::format("hcc: note: {} more error{} not shown (limit {}; see --max-errors)\n",
                        suppressed_, suppressed_ == 1 ? "" : "s", max_errors_);

@@ -56,6 +56,8 @@ class Diagnostics {
   int max_errors_;
   int errors_ = 0;
   int suppressed_ = 0;
+  int warnings_ = 0;  // warnings kept; as many as max_errors, the rest only counted
+  int suppressed_warnings_ = 0;
   std::deque<Diagnostic> diags_;  // deque: handles stay valid as more arrive
 };
 

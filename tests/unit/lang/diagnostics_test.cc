@@ -43,6 +43,18 @@ TEST(Diagnostics, CapsTheNumberOfErrorsAndSaysSo) {
   EXPECT_NE(out.str().find("2 more errors not shown (limit 3"), std::string::npos);
 }
 
+TEST(Diagnostics, CapsWarningsToo) {
+  SourceManager sources;
+  int f = sources.add("t.hcc", "x\n");
+  Diagnostics diags(sources, 3);
+  for (int i = 0; i < 10; ++i) diags.warning({f, {1, 1}, {1, 2}}, "w");
+  EXPECT_EQ(diags.all().size(), 3u);
+  EXPECT_FALSE(diags.has_errors());
+  std::ostringstream out;
+  diags.print(out);
+  EXPECT_NE(out.str().find("hcc: note: 7 more warnings not shown (limit 3"), std::string::npos);
+}
+
 TEST(Diagnostics, NonPrintableBytesAreEscaped) {
   SourceManager sources;
   int f = sources.add("t.hcc", std::string("a\x01"
