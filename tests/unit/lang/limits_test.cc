@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -298,12 +299,28 @@ TEST_F(DiskFiles, UnreadableProcFileIsAnErrorNotAnEmptyModel) {
 }
 
 TEST_F(DiskFiles, PermissionDeniedIsNotNoSuchFile) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
   auto p = write("locked.hcc", "var x;\n");
   std::filesystem::permissions(p, std::filesystem::perms::none);
-  auto r = disk_.read(p, kMaxFileBytes);
-  EXPECT_EQ(r.status, ReadResult::Status::kError);
-  EXPECT_EQ(r.error, "permission denied");
+  if (::geteuid() != 0) {
+    auto r = disk_.read(p, kMaxFileBytes);
+    EXPECT_EQ(r.status, ReadResult::Status::kError);
+    EXPECT_EQ(r.error, "permission denied");
+    return;
+  }
+  // Root reads files whatever their mode: read as the unprivileged user `nobody` (65534)
+  // in a child process.
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(2);
+    auto r = DiskFileSource().read(p, kMaxFileBytes);
+    ::_exit(r.status == ReadResult::Status::kError && r.error == "permission denied" ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 2) GTEST_SKIP() << "cannot switch to user nobody here";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the read did not fail with 'permission denied'";
 }
 
 TEST_F(DiskFiles, ImportOfAFolderSaysSo) {
