@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <string_view>
+#include <unordered_map>
+
 #include <algorithm>
 
 #include "lang/checker.h"
@@ -31,6 +34,8 @@ BoundArguments bind_arguments(const std::vector<ParamSpec>& params,
   };
   const size_t given_positional = static_cast<size_t>(
       std::count_if(args.begin(), args.end(), [](const Argument& a) { return a.name.empty(); }));
+  // Parameter positions by name, made at the first named argument (linear in the call).
+  std::unordered_map<std::string_view, size_t> by_name;
   bool seen_named = false;
   bool reported_too_many = false;
   bool reported_positional_after_named = false;
@@ -64,14 +69,18 @@ BoundArguments bind_arguments(const std::vector<ParamSpec>& params,
       out.by_param[positional++] = &a;
       continue;
     }
+    if (!seen_named) {
+      for (size_t k = 0; k < params.size(); ++k) by_name.emplace(params[k].name, k);
+    }
     seen_named = true;
     if (!site.allow_named) {
       error(a.name_range, fmt::format("{} takes no named arguments", site.what), false);
       out.unbound.push_back(&a);
       continue;
     }
-    auto it = std::find_if(params.begin(), params.end(),
-                           [&](const ParamSpec& p) { return p.name == a.name; });
+    auto named = by_name.find(a.name);
+    auto it = named == by_name.end() ? params.end()
+                                     : params.begin() + static_cast<std::ptrdiff_t>(named->second);
     if (it == params.end()) {
       std::vector<std::string> names;
       for (const auto& p : params) names.push_back(p.name);

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <set>
+#include <string_view>
 #include <unordered_map>
 
 #include "lang/arguments.h"
@@ -14,9 +16,11 @@
 
 namespace hcc::lang {
 
+// Bases are acyclic and at most kMaxInheritanceDepth deep after checking; the step count
+// is a guard for tables built otherwise.
 const Symbol* ClassInfo::find(const std::string& n) const {
-  std::set<const ClassInfo*> seen;  // bases are acyclic after checking; this is a guard
-  for (const ClassInfo* c = this; c != nullptr && seen.insert(c).second; c = c->base) {
+  int steps = 0;
+  for (const ClassInfo* c = this; c != nullptr && steps++ <= kMaxInheritanceDepth; c = c->base) {
     auto it = c->members.find(n);
     if (it != c->members.end()) return &it->second;
   }
@@ -24,8 +28,8 @@ const Symbol* ClassInfo::find(const std::string& n) const {
 }
 
 bool ClassInfo::is_subclass_of(const ClassInfo* other) const {
-  std::set<const ClassInfo*> seen;
-  for (const ClassInfo* c = this; c != nullptr && seen.insert(c).second; c = c->base) {
+  int steps = 0;
+  for (const ClassInfo* c = this; c != nullptr && steps++ <= kMaxInheritanceDepth; c = c->base) {
     if (c == other) return true;
   }
   return false;
@@ -33,32 +37,46 @@ bool ClassInfo::is_subclass_of(const ClassInfo* other) const {
 
 namespace {
 
-size_t edit_distance(const std::string& a, const std::string& b) {
-  // Optimal string alignment: insertions, deletions, substitutions and swaps of two
-  // neighbouring letters each cost 1 (so "trun" is one edit from "turn"). Case is ignored.
+// Names longer than this get no "did you mean": a suggestion for a 30 KB identifier helps
+// nobody, and the distance costs time proportional to the product of the lengths.
+constexpr size_t kMaxSuggestLength = 64;
+
+// The edit distance of `a` and `b` if it is at most `cutoff`, else cutoff + 1. Optimal
+// string alignment: insertions, deletions, substitutions and swaps of two neighbouring
+// letters each cost 1 (so "trun" is one edit from "turn"). Case is ignored. Three rows of
+// the matrix (the swap looks two rows back), and it stops once a whole row exceeds the
+// cut-off, so memory is O(|b|) and time O(|a| |b|) with both at most kMaxSuggestLength.
+size_t edit_distance(const std::string& a, const std::string& b, size_t cutoff) {
   auto eq = [](char x, char y) {
     return std::tolower(static_cast<unsigned char>(x)) ==
            std::tolower(static_cast<unsigned char>(y));
   };
   const size_t n = a.size(), m = b.size();
-  std::vector<std::vector<size_t>> d(n + 1, std::vector<size_t>(m + 1));
-  for (size_t i = 0; i <= n; ++i) d[i][0] = i;
-  for (size_t j = 0; j <= m; ++j) d[0][j] = j;
+  if ((n > m ? n - m : m - n) > cutoff) return cutoff + 1;
+  std::vector<size_t> before(m + 1), prev(m + 1), cur(m + 1);
+  for (size_t j = 0; j <= m; ++j) prev[j] = j;
   for (size_t i = 1; i <= n; ++i) {
+    cur[0] = i;
+    size_t row_min = cur[0];
     for (size_t j = 1; j <= m; ++j) {
-      d[i][j] = std::min(
-          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (eq(a[i - 1], b[j - 1]) ? 0 : 1)});
       if (i > 1 && j > 1 && eq(a[i - 1], b[j - 2]) && eq(a[i - 2], b[j - 1])) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        cur[j] = std::min(cur[j], before[j - 2] + 1);
       }
+      row_min = std::min(row_min, cur[j]);
     }
+    if (row_min > cutoff) return cutoff + 1;
+    std::swap(before, prev);
+    std::swap(prev, cur);
   }
-  return d[n][m];
+  return std::min(prev[m], cutoff + 1);
 }
 
 }  // namespace
 
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates) {
+  if (name.size() > kMaxSuggestLength) return {};
   // Names of one or two letters only get a guess that keeps their first letter (rr -> r,
   // h1 -> h0, but not t -> a); longer names allow one edit per three letters.
   const bool short_name = name.size() <= 2;
@@ -66,15 +84,16 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
   std::string best;
   size_t best_d = limit + 1;
   for (const auto& c : candidates) {
-    if (c == name) continue;
+    if (c == name || c.size() > kMaxSuggestLength) continue;
     if (short_name && (c.empty() || std::tolower(static_cast<unsigned char>(c[0])) !=
                                         std::tolower(static_cast<unsigned char>(name[0])))) {
       continue;
     }
-    size_t d = edit_distance(name, c);
+    size_t d = edit_distance(name, c, best_d - 1);
     if (d < best_d) {
       best_d = d;
       best = c;
+      if (best_d == 0) break;  // the same name but for case: nothing is closer
     }
   }
   return best;
@@ -94,6 +113,7 @@ struct ParamSig {
   Type type;
   bool has_default = false;
   SourceRange range;
+  bool input_file = false;  // NativeParam::input_file
 };
 
 // "an int", "a real": the article for a type name.
@@ -145,6 +165,7 @@ class Checker {
     for (auto& [name, cls] : result_.classes) {
       if (cls->node != nullptr) collect_members(*cls);
     }
+    check_recursive_classes();
     for (auto& [name, cls] : result_.classes) {
       if (cls->node != nullptr) check_class(*cls);
     }
@@ -221,22 +242,28 @@ class Checker {
   }
 
   void collect_globals() {
+    // Classes first: a top-level object may be declared before its class (`D d; ...
+    // class D { ... }`), and its type must still be the class, not an error.
+    for (const auto& prog : comp_.programs) {
+      for (const auto& item : prog.items) {
+        if (item->kind != NodeKind::kClass) continue;
+        auto it = result_.classes.find(item->name);
+        if (it != result_.classes.end()) {
+          duplicate("class", item->name, item->name_range, it->second->range);
+          continue;
+        }
+        auto info = std::make_unique<ClassInfo>();
+        info->name = item->name;
+        info->node = item.get();
+        info->range = item->name_range;
+        result_.classes[item->name] = std::move(info);
+      }
+    }
     for (const auto& prog : comp_.programs) {
       for (const auto& item : prog.items) {
         switch (item->kind) {
-          case NodeKind::kClass: {
-            auto it = result_.classes.find(item->name);
-            if (it != result_.classes.end()) {
-              duplicate("class", item->name, item->name_range, it->second->range);
-              break;
-            }
-            auto info = std::make_unique<ClassInfo>();
-            info->name = item->name;
-            info->node = item.get();
-            info->range = item->name_range;
-            result_.classes[item->name] = std::move(info);
+          case NodeKind::kClass:
             break;
-          }
           case NodeKind::kMethod:
             diags_.error(item->name_range,
                          fmt::format("method '{}' is outside a class: methods belong to a class "
@@ -364,9 +391,45 @@ class Checker {
     return t;
   }
 
-  static long long literal_size(const Expr& e) {
-    if (e.kind == ExprKind::kNumber && e.is_integer) return static_cast<long long>(e.number);
-    return -1;
+  // The element count of `x[size]` when the size is an int constant, else -1 (unknown
+  // until instantiation, e.g. a class parameter).
+  static long long literal_size(const Expr& e) { return constant_int(e).value_or(-1); }
+
+  // The value of an int expression made only of int literals, unary `-`/`+` and binary
+  // `+ - *` (so `v[-1]` and `v[2 * 3]` are known here), or nullopt. Recursion is bounded
+  // by kMaxTreeDepth; an overflow gives nullopt (the run reports it).
+  static std::optional<long long> constant_int(const Expr& e) {
+    switch (e.kind) {
+      case ExprKind::kNumber:
+        if (e.is_integer) return static_cast<long long>(e.number);
+        return std::nullopt;
+      case ExprKind::kUnary: {
+        auto v = constant_int(*e.a);
+        if (!v || e.unary_op == UnaryOp::kNot) return std::nullopt;
+        if (e.unary_op == UnaryOp::kPlus) return v;
+        long long r = 0;
+        if (__builtin_sub_overflow(0LL, *v, &r)) return std::nullopt;
+        return r;
+      }
+      case ExprKind::kBinary: {
+        if (e.binary_op != BinaryOp::kAdd && e.binary_op != BinaryOp::kSub &&
+            e.binary_op != BinaryOp::kMul) {
+          return std::nullopt;
+        }
+        auto l = constant_int(*e.a);
+        if (!l) return std::nullopt;
+        auto r = constant_int(*e.b);
+        if (!r) return std::nullopt;
+        long long v = 0;
+        bool overflow = e.binary_op == BinaryOp::kAdd   ? __builtin_add_overflow(*l, *r, &v)
+                        : e.binary_op == BinaryOp::kSub ? __builtin_sub_overflow(*l, *r, &v)
+                                                        : __builtin_mul_overflow(*l, *r, &v);
+        if (overflow) return std::nullopt;
+        return v;
+      }
+      default:
+        return std::nullopt;
+    }
   }
 
   const ClassInfo* find_class(const std::string& n) const {
@@ -377,7 +440,7 @@ class Checker {
   void unknown_class(const std::string& n, SourceRange r) {
     std::vector<std::string> names;
     for (const auto& [k, v] : result_.classes) names.push_back(k);
-    std::string hint = closest_name(n, names);
+    std::string hint = suggest(n, names);
     diags_.error(r, hint.empty() ? fmt::format("unknown class '{}'", n)
                                  : fmt::format("unknown class '{}'; did you mean '{}'?", n, hint));
   }
@@ -397,23 +460,57 @@ class Checker {
       }
       cls->base = b;
     }
-    // Cycles through several classes: report once per cycle, at its first class.
-    std::set<const ClassInfo*> reported;
+    // Cycles through several classes: report once per cycle, at its first class (in name
+    // order), and cut it there. Each class is visited once (a chain of 100,000 classes
+    // costs 100,000 steps).
+    std::unordered_map<const ClassInfo*, ClassInfo*> mutable_of;
+    for (auto& [name, cls] : result_.classes) mutable_of[cls.get()] = cls.get();
+    enum State { kUnseen, kOnPath, kDone };
+    std::unordered_map<const ClassInfo*, State> state;
     for (auto& [name, cls] : result_.classes) {
-      std::vector<const ClassInfo*> chain;
+      std::vector<const ClassInfo*> path;
       const ClassInfo* c = cls.get();
-      while (c != nullptr && std::find(chain.begin(), chain.end(), c) == chain.end()) {
-        chain.push_back(c);
+      while (c != nullptr && state[c] == kUnseen) {
+        state[c] = kOnPath;
+        path.push_back(c);
         c = c->base;
       }
-      if (c == cls.get() && reported.count(c) == 0) {
+      if (c != nullptr && state[c] == kOnPath) {
+        auto start = std::find(path.begin(), path.end(), c);
+        auto first = std::min_element(
+            start, path.end(),
+            [](const ClassInfo* x, const ClassInfo* y) { return x->name < y->name; });
         std::string text;
-        for (const auto* x : chain) {
-          text += x->name + " -> ";
-          reported.insert(x);
+        size_t len = static_cast<size_t>(path.end() - start);
+        size_t at = static_cast<size_t>(first - start);
+        for (size_t k = 0; k < len; ++k)
+          text += start[static_cast<std::ptrdiff_t>((at + k) % len)]->name + " -> ";
+        const ClassInfo* head = *first;
+        diags_.error(head->node->base_range,
+                     fmt::format("inheritance cycle: {}{}", text, head->name));
+        mutable_of[head]->base = nullptr;
+      }
+      for (const auto* x : path) state[x] = kDone;
+    }
+    // Depth of each chain of bases: lookups walk it, so it is capped.
+    std::unordered_map<const ClassInfo*, int> depth;
+    for (auto& [name, cls] : result_.classes) {
+      std::vector<const ClassInfo*> path;
+      for (const ClassInfo* c = cls.get(); c != nullptr && !depth.count(c); c = c->base) {
+        path.push_back(c);
+      }
+      int d = path.empty() || path.back()->base == nullptr ? 0 : depth[path.back()->base];
+      for (auto it = path.rbegin(); it != path.rend(); ++it) {
+        d += 1;
+        if (d > kMaxInheritanceDepth) {
+          diags_.error((*it)->node->base_range,
+                       fmt::format("inheritance chain too deep: '{}' would have more than {} "
+                                   "base classes above it",
+                                   (*it)->name, kMaxInheritanceDepth - 1));
+          mutable_of[*it]->base = nullptr;
+          d = 1;
         }
-        diags_.error(cls->node->base_range, fmt::format("inheritance cycle: {}{}", text, name));
-        cls->base = nullptr;
+        depth[*it] = d;
       }
     }
   }
@@ -455,6 +552,76 @@ class Checker {
     cls_ = &cls;
     precompute_signatures(n.block->items);
     cls_ = nullptr;
+  }
+
+  // A class whose objects contain (through object fields, arrays of them and base
+  // classes) an object of the same class could never be built: instantiation would not
+  // end. Reported once per cycle, at the field (or `extends`) that closes it. Depth-first
+  // search with an explicit stack: a chain of 100,000 classes does not recurse.
+  void check_recursive_classes() {
+    struct Edge {
+      const ClassInfo* to;
+      SourceRange where;
+      std::string field;  // empty for a base class
+    };
+    std::map<const ClassInfo*, std::vector<Edge>> edges;
+    for (const auto& [name, cls] : result_.classes) {
+      if (cls->node == nullptr) continue;
+      auto& out = edges[cls.get()];
+      if (cls->base != nullptr) out.push_back({cls->base, cls->node->base_range, {}});
+      for (const auto& [member, sym] : cls->members) {
+        if (sym.kind == SymbolKind::kObject && sym.type.cls != nullptr) {
+          out.push_back({sym.type.cls, sym.range, member});
+        }
+      }
+    }
+    enum Color { kWhite, kGrey, kBlack };
+    std::map<const ClassInfo*, Color> color;
+    struct Frame {
+      const ClassInfo* cls;
+      size_t next = 0;
+    };
+    for (const auto& [name, root] : result_.classes) {
+      if (root->node == nullptr || color[root.get()] != kWhite) continue;
+      std::vector<Frame> stack{{root.get()}};
+      color[root.get()] = kGrey;
+      while (!stack.empty()) {
+        Frame& f = stack.back();
+        const auto& out = edges[f.cls];
+        if (f.next == out.size()) {
+          color[f.cls] = kBlack;
+          stack.pop_back();
+          continue;
+        }
+        const Edge& e = out[f.next++];
+        Color c = color[e.to];
+        if (c == kWhite) {
+          color[e.to] = kGrey;
+          stack.push_back({e.to});
+        } else if (c == kGrey) {
+          report_recursive_class(stack, e.to, e.where, e.field);
+        }
+      }
+    }
+  }
+
+  template <typename Frames>
+  void report_recursive_class(const Frames& stack, const ClassInfo* to, SourceRange where,
+                              const std::string& field) {
+    std::string chain;
+    bool on = false;
+    for (const auto& f : stack) {
+      if (f.cls == to) on = true;
+      if (on) chain += f.cls->name + " -> ";
+    }
+    chain += to->name;
+    const ClassInfo* from = stack.back().cls;
+    std::string what = field.empty() ? fmt::format("class '{}' extends '{}'", from->name, to->name)
+                                     : fmt::format("field '{}' of class '{}' is of class '{}'",
+                                                   field, from->name, to->name);
+    diags_.error(where, fmt::format("recursive class: {} ({}), so an object of '{}' would "
+                                    "contain itself without end",
+                                    what, chain, to->name));
   }
 
   // Parameter types of methods and functions, known before any call is checked.
@@ -523,6 +690,12 @@ class Checker {
     auto b = builtins_.find(n);
     if (b != builtins_.end()) return &b->second;
     return nullptr;
+  }
+
+  // A "did you mean" for the next error, or nothing once errors are no longer shown (past
+  // --max-errors every unknown name would still pay for a search over all names).
+  std::string suggest(const std::string& n, const std::vector<std::string>& candidates) const {
+    return diags_.at_limit() ? std::string() : closest_name(n, candidates);
   }
 
   std::vector<std::string> visible_names() const {
@@ -660,8 +833,11 @@ class Checker {
                    fmt::format("an array size must be an int, found {}", to_string(v.type)));
     } else if (v.variable) {
       diags_.error(e.range, "an array size must be a constant (a number or a parameter)");
-    } else if (e.kind == ExprKind::kNumber && e.number < 1) {
-      diags_.error(e.range, "an array needs at least one element");
+    } else if (auto n = constant_int(e); n && *n < 1) {
+      diags_.error(e.range, n == 0 ? std::string("an array needs at least one element")
+                                   : fmt::format("an array needs at least one element, "
+                                                 "found a size of {}",
+                                                 *n));
     }
   }
 
@@ -694,6 +870,21 @@ class Checker {
       }
       return *it->second;
     }
+    if (function_chain_ >= kMaxFunctionChain) {
+      diags_.error(fn.name_range,
+                   fmt::format("functions call each other too deeply: '{}' is the {}th in a "
+                               "chain of calls (the limit is {})",
+                               fn.name, function_chain_ + 1, kMaxFunctionChain));
+      function_types_[&fn] = Type::error();
+      return Type::error();
+    }
+    ++function_chain_;
+    Type t = function_body_type(fn, owner);
+    --function_chain_;
+    return t;
+  }
+
+  Type function_body_type(const Node& fn, const ClassInfo* owner) {
     function_types_[&fn] = std::nullopt;
     auto saved_scopes = scopes_;
     const ClassInfo* saved_cls = cls_;
@@ -729,7 +920,7 @@ class Checker {
 
   // ------------------------------------------------------------------ agents
 
-  void agent(const Node& n) {
+  void agent_at(const Node& n) {
     if (diags_.at_limit()) return;
     switch (n.kind) {
       case NodeKind::kTell:
@@ -893,13 +1084,36 @@ class Checker {
         r, fmt::format("{} must be {}, found {}{}", what, to_string(to), to_string(from), hint));
   }
 
+  // The checker recurses once per level of an expression or agent and, at a call of a
+  // function not yet typed, into that function's body: kMaxCheckNesting bounds the sum.
+  bool nesting_ok(SourceRange r) {
+    if (nesting_ < kMaxCheckNesting) return true;
+    if (!nesting_reported_) {
+      nesting_reported_ = true;
+      diags_.error(r, fmt::format("nesting too deep: more than {} levels of expressions and "
+                                  "agents, counting the bodies of the functions they call",
+                                  kMaxCheckNesting));
+    }
+    return false;
+  }
+
   Val expr(const Expr& e) {
-    Val v = expr_type(e);
+    if (!nesting_ok(e.range)) return {Type::error(), true};
+    ++nesting_;
+    Val v = expr_at(e);
+    --nesting_;
     e.type = v.type.kind;
     return v;
   }
 
-  Val expr_type(const Expr& e) {
+  void agent(const Node& n) {
+    if (!nesting_ok(n.range)) return;
+    ++nesting_;
+    agent_at(n);
+    --nesting_;
+  }
+
+  Val expr_at(const Expr& e) {
     switch (e.kind) {
       case ExprKind::kNumber:
         if (e.is_integer && std::fabs(e.number) > kMaxInt) {
@@ -981,7 +1195,7 @@ class Checker {
                      fmt::format("'{}' is a builtin function; call it with arguments", e.text));
         return {Type::error(), false};
       }
-      std::string hint = closest_name(e.text, visible_names());
+      std::string hint = diags_.at_limit() ? std::string() : suggest(e.text, visible_names());
       diags_.error(e.range, hint.empty() ? fmt::format("unknown name '{}'", e.text)
                                          : fmt::format("unknown name '{}'; did you mean '{}'?",
                                                        e.text, hint));
@@ -1010,7 +1224,7 @@ class Checker {
       for (const ClassInfo* c = base.cls; c && seen.insert(c).second; c = c->base) {
         for (const auto& [k, v] : c->members) names.push_back(k);
       }
-      std::string hint = closest_name(e.text, names);
+      std::string hint = suggest(e.text, names);
       diags_.error(e.name_range,
                    hint.empty()
                        ? fmt::format("class '{}' has no member '{}'", base.cls->name, e.text)
@@ -1041,8 +1255,8 @@ class Checker {
                    fmt::format("only arrays can be indexed; this is a {}", to_string(base.type)));
       return {Type::error(), true};
     }
-    auto k = constant_value(*e.b);
-    if (k && (*k < 0 || (base.type.size >= 0 && *k >= static_cast<double>(base.type.size)))) {
+    auto k = constant_int(*e.b);
+    if (k && (*k < 0 || (base.type.size >= 0 && *k >= base.type.size))) {
       diags_.error(
           e.b->range,
           base.type.size >= 0
@@ -1267,12 +1481,16 @@ class Checker {
     std::vector<ParamSig> sig;
     for (const auto& p : cls.params) {
       bool def = p.param ? p.param->default_value != nullptr : false;
+      bool input_file = false;
       if (cls.native) {
         for (const auto& np : cls.native->params) {
-          if (np.name == p.name) def = np.has_default;
+          if (np.name == p.name) {
+            def = np.has_default;
+            input_file = np.input_file;
+          }
         }
       }
-      sig.push_back({p.name, p.type, def, p.range});
+      sig.push_back({p.name, p.type, def, p.range, input_file});
     }
     return sig;
   }
@@ -1305,11 +1523,32 @@ class Checker {
       Val v = expr(*a->value);
       expect_assignable(sig[k].type, v.type, a->value->range,
                         fmt::format("argument '{}' of {}", sig[k].name, what));
+      if (sig[k].input_file) check_input_file(*a->value, what);
       vals[k] = v;
     }
     // Arguments that were not bound (errors above) are still checked for their own errors.
     for (const Argument* a : bound.unbound) expr(*a->value);
     return vals;
+  }
+
+  // A literal path that names nothing: the run would fail when it builds the object. Only
+  // a warning, because the run resolves the path against its own working directory,
+  // which may not be this one.
+  void check_input_file(const Expr& value, const std::string& what) {
+    if (value.kind != ExprKind::kString || value.text.empty()) return;
+    std::error_code ec;
+    auto status = std::filesystem::status(value.text, ec);
+    if (std::filesystem::is_regular_file(status)) return;
+    bool missing = status.type() == std::filesystem::file_type::not_found;
+    diags_.warning(value.range,
+                   fmt::format("{} \"{}\" for {} (relative paths are read from the working "
+                               "directory); the run will fail to read it",
+                               missing ? "no such file" : "not a regular file", value.text, what));
+  }
+
+  static size_t count_positional(const std::vector<Argument>& args) {
+    return static_cast<size_t>(
+        std::count_if(args.begin(), args.end(), [](const Argument& a) { return a.name.empty(); }));
   }
 
   void arity_exact(const std::string& fname, size_t want, const Expr& e) {
@@ -1350,8 +1589,10 @@ class Checker {
         }
         if (const BuiltinFunction* bf = find_builtin(n)) return builtin_call(*bf, e);
         std::vector<std::string> fns;
-        for (const auto& name : visible_names()) fns.push_back(name);
-        std::string hint = closest_name(n, fns);
+        if (!diags_.at_limit()) {
+          for (const auto& name : visible_names()) fns.push_back(name);
+        }
+        std::string hint = suggest(n, fns);
         diags_.error(callee.range,
                      hint.empty()
                          ? fmt::format("unknown function '{}'", n)
@@ -1454,6 +1695,9 @@ class Checker {
   };
   const ClassInfo* cls_ = nullptr;
   const Expr* tell_root_ = nullptr;  // the expression of the tell being checked
+  int nesting_ = 0;                  // recursion depth of expr() and agent()
+  int function_chain_ = 0;           // functions being typed, each inside the previous
+  bool nesting_reported_ = false;
   std::vector<const SymbolTable*> scopes_;
   std::unordered_map<const Param*, Type> param_types_;
   std::unordered_map<const Expr*, const Symbol*> resolved_;
