@@ -40,6 +40,10 @@ struct Type {
 /// solver's slots need one type), which represent every whole number up to 2^53 - 1
 /// exactly. An int result beyond it is an error, never a rounded value.
 inline constexpr double kMaxInt = 9007199254740991.0;
+/// The most elements an array may have, and the most indexes a `forall` or `sum` range may
+/// cover: each element costs a variable, an agent or a term of an expression, so past ten
+/// million a model would only exhaust memory.
+inline constexpr double kMaxElements = 1e7;
 
 /// True when `v` is a whole number in [-kMaxInt, kMaxInt] (a value an int can hold).
 bool is_int_value(double v);

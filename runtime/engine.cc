@@ -314,7 +314,7 @@ struct Engine::Impl {
   void for_each_index(const Job& job, const std::function<void(const Job&)>& f) {
     const Node& n = *job.node;
     auto c = ctx();
-    double lo = eval(*n.expr, *job.env, c), hi = eval(*n.expr2, *job.env, c);
+    auto [lo, hi] = range_bounds(*n.expr, *n.expr2, *job.env, c, n.range);
     for (double i = lo; i <= hi; i += 1.0) {
       bool made = false;
       EnvPtr env = child_env(job, static_cast<long long>(i), &made);

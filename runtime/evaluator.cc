@@ -493,7 +493,7 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
     case ExprKind::kConditional:
       return eval_bool(*e.a, env, ctx) ? eval(*e.b, env, ctx) : eval(*e.c, env, ctx);
     case ExprKind::kSum: {
-      double lo = eval(*e.a, env, ctx), hi = eval(*e.b, env, ctx);
+      auto [lo, hi] = range_bounds(*e.a, *e.b, env, ctx, e.range);
       double s = 0.0;
       Env inner;
       inner.self = env.self;
@@ -660,7 +660,7 @@ solver::ExprId lower_unchecked(const Expr& e, const Env& env, LowerContext& lc) 
     case ExprKind::kConditional:
       return pool.select(lower(*e.a, env, lc), lower(*e.b, env, lc), lower(*e.c, env, lc));
     case ExprKind::kSum: {
-      double lo = eval(*e.a, env, ctx), hi = eval(*e.b, env, ctx);
+      auto [lo, hi] = range_bounds(*e.a, *e.b, env, ctx, e.range);
       solver::ExprId s = pool.zero();
       for (double i = lo; i <= hi; i += 1.0) {
         Env inner;
@@ -743,6 +743,21 @@ solver::ExprId lower_unchecked(const Expr& e, const Env& env, LowerContext& lc) 
 }
 
 }  // namespace
+
+std::pair<double, double> range_bounds(const Expr& lo_e, const Expr& hi_e, const Env& env,
+                                       EvalContext& ctx, const lang::SourceRange& where) {
+  double lo = eval(lo_e, env, ctx), hi = eval(hi_e, env, ctx);
+  if (!lang::is_int_value(lo) || !lang::is_int_value(hi)) {
+    throw RunError(where, fmt::format("the bounds of a range must be whole numbers, found {}..{}",
+                                      lo, hi));
+  }
+  if (hi - lo + 1 > lang::kMaxElements) {
+    throw RunError(where, fmt::format("the range {}..{} has {} indexes; the limit is {} "
+                                      "(docs/language.md, Limits)",
+                                      lo, hi, hi - lo + 1, lang::kMaxElements));
+  }
+  return {lo, hi};
+}
 
 void for_each_atom(const Expr& e, const std::function<void(const Expr&)>& f) {
   auto bool_operand = [](const Expr& x) { return x.type == lang::TypeKind::kBool; };

@@ -111,6 +111,13 @@ struct LowerContext {
 
 solver::ExprId lower(const lang::Expr& e, const Env& env, LowerContext& ctx);
 
+/// The bounds of a `forall` or `sum` range (`lo..hi`), checked: finite whole numbers
+/// covering at most lang::kMaxElements indexes (an empty range is fine). Throws a RunError
+/// at `where` otherwise.
+std::pair<double, double> range_bounds(const lang::Expr& lo, const lang::Expr& hi,
+                                       const Env& env, EvalContext& ctx,
+                                       const lang::SourceRange& where);
+
 /// Calls `f` for each comparison atom of a bool guard (the candidates for root functions).
 /// Bool equalities (`flag = x > 1`) are looked into, by the checker's types.
 void for_each_atom(const lang::Expr& e, const std::function<void(const lang::Expr&)>& f);

@@ -80,7 +80,7 @@ class Instantiator {
 
   size_t array_size(const lang::Expr& e, const Env& env) {
     double v = constant(e, env);
-    if (std::floor(v) != v || v < 1 || v > 1e7) {
+    if (std::floor(v) != v || v < 1 || v > lang::kMaxElements) {
       throw ModelError(e.range, fmt::format("array size must be a whole number from 1 to "
                                             "10000000, found {}",
                                             v));
