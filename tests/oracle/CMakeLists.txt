@@ -17,9 +17,9 @@ gtest_discover_tests(oracle_reference_test TEST_PREFIX "oracle/reference/" DISCO
 
 # Models per CI case; the sanitizer build runs fewer (it is ~10x slower).
 if(HCC_SANITIZE)
-  set(HCC_ORACLE_COUNT 60)
+  set(HCC_ORACLE_COUNT 150)
 else()
-  set(HCC_ORACLE_COUNT 600)
+  set(HCC_ORACLE_COUNT 2500)
 endif()
 # Four cases of distinct seeds, so `ctest -j2` spreads them over both cores.
 foreach(part RANGE 0 3)

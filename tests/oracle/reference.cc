@@ -133,11 +133,15 @@ class Sim {
       if (!opt_.simultaneous) {
         // Copies of one guard (objects with equal parameters) are one root numerically;
         // different functions with a common root are simultaneous events.
-        std::optional<std::pair<double, double>> first_fn;
+        std::optional<Key> first_key;
         for (const auto& [tr, k] : roots) {
           if (std::fabs(tr - next) > kEps) continue;
-          if (!first_fn) first_fn = fn[k];
-          if (fn[k] != *first_fn) reject("roots of two different guards at one time");
+          if (!first_key) first_key = k;
+          bool copy = k.second == first_key->second &&
+                      m_.objects[static_cast<size_t>(k.first)].cls ==
+                          m_.objects[static_cast<size_t>(first_key->first)].cls &&
+                      fn[k] == fn[*first_key];
+          if (!copy) reject("roots of two different guards at one time");
         }
       }
       const double tn = next;
