@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   }
   if (count < 1) return usage("--count must be at least 1");
   auto start = std::chrono::steady_clock::now();
-  long accepted = 0, failures = 0, rejected = 0, gave_up = 0;
+  long accepted = 0, failures = 0, rejected = 0, gave_up = 0, shuffle_failures = 0;
   std::map<std::string, long> reasons;
   std::vector<uint64_t> failing;
   for (long i = 0; i < count; ++i) {
@@ -141,15 +141,21 @@ int main(int argc, char** argv) {
       diff = compare(ref.traj, eng.traj, tol);
     }
     std::string shuffled_text;
-    if (diff.empty() && shuffle) {
+    // The differential check runs whatever the reference said: order dependence is a
+    // failure of its own.
+    if (shuffle) {
       shuffled_text = print_model(shuffled(model, mix(s)));
       auto eng2 = run_engine(shuffled_text, model.until, model.dt);
-      if (!eng2.ok) {
-        diff = "the engine failed on the shuffled model: " + eng2.error + "\n";
-      } else {
-        std::string d2 = compare(eng.traj, eng2.traj, kShuffleTolerance);
-        if (!d2.empty())
-          diff = "the shuffled model differs from the original (engine vs engine):\n" + d2;
+      std::string d2;
+      if (eng.ok != eng2.ok) {
+        d2 = eng.ok ? "the engine failed on the shuffled model only: " + eng2.error + "\n"
+                    : "the engine failed on the original model only\n";
+      } else if (eng.ok) {
+        d2 = compare(eng.traj, eng2.traj, kShuffleTolerance);
+      }
+      if (!d2.empty()) {
+        ++shuffle_failures;
+        diff += "the shuffled model differs from the original (engine vs engine):\n" + d2;
       }
       if (!diff.empty()) diff += "shuffled model:\n" + shuffled_text;
     }
@@ -168,8 +174,9 @@ int main(int argc, char** argv) {
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << fmt::format(
       "oracle: {} models ({} draws rejected by the reference, {} seeds without an accepted "
-      "model), {} mismatches, features {}, {:.1f} s\n",
-      accepted, rejected, gave_up, failures, feature_names(features), secs);
+      "model), {} mismatches ({} between the original and the shuffled model), features {}, "
+      "{:.1f} s\n",
+      accepted, rejected, gave_up, failures, shuffle_failures, feature_names(features), secs);
   if (!failing.empty()) {
     std::cout << "failing seeds:";
     for (size_t i = 0; i < failing.size() && i < 20; ++i) std::cout << " " << failing[i];
