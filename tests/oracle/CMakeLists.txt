@@ -35,6 +35,6 @@ list(JOIN HCC_ORACLE_KNOWN_FAILING "," known_list)
 add_test(NAME oracle/known_failing_list COMMAND oracle --expect-known-failing ${known_list})
 foreach(feature IN ITEMS ${HCC_ORACLE_KNOWN_FAILING})
   add_test(NAME oracle/known_failing/${feature}
-           COMMAND oracle --seed 1 --count 200 --features ci,+${feature})
+           COMMAND oracle --seed 1 --count 1000 --features ci,+${feature})
   set_tests_properties(oracle/known_failing/${feature} PROPERTIES DISABLED TRUE)
 endforeach()

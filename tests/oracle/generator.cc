@@ -1,6 +1,7 @@
 #include "tests/oracle/generator.h"
 
 #include <algorithm>
+#include <map>
 #include <random>
 
 #include "tests/oracle/known_failures.h"
@@ -127,6 +128,12 @@ class Gen {
   int pick(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
   bool coin(int percent = 50) { return pick(1, 100) <= percent; }
   double eighths(int lo, int hi) { return pick(lo, hi) / 8.0; }
+  // A wait's delay or a time guard's threshold (in eighths of a second). With
+  // kSimultaneous, often a whole second: then waits and time guards meet.
+  double event_time(int lo, int hi) {
+    if (has(kSimultaneous) && coin(60)) return pick((lo + 7) / 8, hi / 8);
+    return eighths(lo, hi);
+  }
   double rate() {
     static const double r[] = {-2, -1, -0.5, 0.5, 1, 2, 0.25, -0.25};
     return r[pick(0, 7)];
@@ -176,12 +183,19 @@ class Gen {
     guard_var_ = -1;
     if (has(kTimeGuard) && choice == 0) {
       return cmp(Lin{0, {{TermKind::kTime, -1, 1.0}}}, coin() ? CmpOp::kGe : CmpOp::kGt,
-                 constant(eighths(1, 28)));
+                 constant(event_time(1, 28)));
     }
     if (alg_ >= 0 && choice == 1) return cmp(Lin{0, {var(alg_)}}, op(), threshold(-8, 40));
     int x = states_[static_cast<size_t>(pick(0, static_cast<int>(states_.size()) - 1))];
     guard_var_ = x;
     Cond c = cmp(Lin{0, {var(x)}}, op(), threshold(-16, 24));
+    if (has(kSimultaneous) && rate0_.count(x) && coin()) {
+      // A root at a whole second (if nothing changes x before): it meets waits, time
+      // guards and other such roots.
+      double r = rate0_[x];
+      c = cmp(Lin{0, {var(x)}}, r > 0 ? CmpOp::kGe : CmpOp::kLe,
+              constant(init_[x] + r * pick(1, 3)));
+    }
     thresholds_.push_back({x, c.rhs});
     return c;
   }
@@ -272,6 +286,7 @@ class Gen {
           always(guarded(Agent::kAsk, cmp(Lin{0, {var(x)}}, CmpOp::kGe, constant(a)), reset));
         }
         always(tell(Agent::kDeriv, x, constant(r)));
+        rate0_[x] = r;
         break;
       }
       case 1:
@@ -317,12 +332,15 @@ class Gen {
     c.param_defaults = {eighths(4, 12)};
     states_.clear();
     thresholds_.clear();
+    rate0_.clear();
+    init_.clear();
     mode_ = counter_ = bool_ = alg_ = -1;
     // Both classes use the names x, y, z: equal member names across classes.
     int ns = pick(1, 3);
     static const char* names[] = {"x", "y", "z"};
     for (int i = 0; i < ns; ++i) {
       c.vars.push_back({names[i], VarKind::kCont, true, eighths(-8, 8)});
+      init_[i] = c.vars.back().init;
       states_.push_back(i);
     }
     bool clash_state = clash_ && ci == 0;
@@ -383,7 +401,7 @@ class Gen {
         case 2: {
           guard_var_ = -1;
           Agent w = wrap(Agent::kWait, body(false, false));
-          w.delay = eighths(1, 30);
+          w.delay = event_time(1, 30);
           if (has(kWhen) && coin(25)) {
             // A wait started by a watcher: its time counts from the firing.
             Agent outer = guarded(Agent::kWhen, guard(), w);
@@ -398,7 +416,7 @@ class Gen {
         case 3: {
           guard_var_ = -1;
           Agent w = wrap(Agent::kWait, body(false, false));
-          w.delay = eighths(1, 30);
+          w.delay = event_time(1, 30);
           c.body.push_back(guarded(Agent::kWatching, guard(), w));
           break;
         }
@@ -422,6 +440,7 @@ class Gen {
   int mode_ = -1, counter_ = -1, bool_ = -1, alg_ = -1;
   int print_id_ = 0;
   int guard_var_ = -1;
+  std::map<int, double> rate0_, init_;  // constant-rate states: rate, initial value
 };
 
 }  // namespace

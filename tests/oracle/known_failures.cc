@@ -49,8 +49,8 @@ const std::vector<KnownFailure>& known_failures() {
        "var x = -1, v;\ndiscrete int n = 0;\nalways { x' = 1, v = 0.5 * time + 1 },\n"
        "do { every x >= 0.25 do n = prev(n) + 1 } watching v > 1.625\n",
        "n stays 0 (at t = 1.25 x is 6e-17 short of 0.25; only v's root is taken)",
-       "n = 1 at t = 1.25: both roots are one instant (the generated sample passes; this "
-       "repro does not)"},
+       "n = 1 at t = 1.25: both roots are one instant (rare in generated models: 1 in the "
+       "first 1000, seed 276)"},
   };
   return v;
 }
