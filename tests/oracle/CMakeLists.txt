@@ -26,11 +26,12 @@ foreach(part RANGE 0 3)
   math(EXPR first "1 + ${part} * 100000")
   add_test(NAME oracle/ci/${part}
            COMMAND oracle --seed ${first} --count ${HCC_ORACLE_COUNT} --features ci)
+  set_tests_properties(oracle/ci/${part} PROPERTIES LABELS oracle)
 endforeach()
 # One disabled case per known failure; the list must be known_failures.cc's (checked by
 # the case oracle/known_failing_list). When a fix lands, delete the feature in both.
 set(HCC_ORACLE_KNOWN_FAILING sawtooth selfreset booltell nameclash edgeafter abortwait
-  modeswitch exactboundary simultaneous)
+  modeswitch exactboundary simultaneous defaultorder)
 list(JOIN HCC_ORACLE_KNOWN_FAILING "," known_list)
 add_test(NAME oracle/known_failing_list COMMAND oracle --expect-known-failing ${known_list})
 foreach(feature IN ITEMS ${HCC_ORACLE_KNOWN_FAILING})

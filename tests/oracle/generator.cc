@@ -31,6 +31,8 @@ const std::vector<FeatureInfo>& all_features() {
       {kSelfReset, "selfreset", "a when/every body resets the variable its guard reads"},
       {kModeSwitch, "modeswitch", "a when/every body changes the mode of the rate asks"},
       {kAbortWait, "abortwait", "do wait d do A watching g (an aborted wait)"},
+      {kDefaultOrder, "defaultorder",
+       "chained defaults (if m == 1 then p = a else p = b; if p >= c then q = ... else ...)"},
       {kExactBoundary, "exactboundary",
        "a guard exactly on its boundary at an instant, not at its own root"},
   };
@@ -368,6 +370,22 @@ class Gen {
       bool_ = static_cast<int>(c.vars.size() - 1);
     }
     for (size_t i = 0; i < states_.size(); ++i) add_rate(c, states_[i], i);
+    if (has(kDefaultOrder) && coin(70)) {
+      // p's default must fire before q's guard is judged: one order of the defaults is a
+      // paradox, the other not.
+      c.vars.push_back({"p", VarKind::kAlg, false, 0});
+      int p = static_cast<int>(c.vars.size() - 1);
+      c.vars.push_back({"q", VarKind::kAlg, false, 0});
+      int q = static_cast<int>(c.vars.size() - 1);
+      Agent pd = guarded(Agent::kIfElse, cmp(Lin{0, {var(mode_)}}, CmpOp::kEq, constant(1)),
+                         tell(Agent::kAssign, p, constant(eighths(-8, 0))));
+      pd.kids.push_back(tell(Agent::kAssign, p, constant(eighths(9, 16))));
+      Agent qd = guarded(Agent::kIfElse, cmp(Lin{0, {var(p)}}, CmpOp::kGe, constant(0.5)),
+                         tell(Agent::kAssign, q, constant(eighths(-8, 8))));
+      qd.kids.push_back(tell(Agent::kAssign, q, constant(eighths(9, 24))));
+      c.body.push_back(wrap(Agent::kAlways, pd));
+      c.body.push_back(wrap(Agent::kAlways, qd));
+    }
     if (bool_ >= 0) {
       Agent t;
       t.kind = Agent::kBoolTell;

@@ -37,6 +37,7 @@ enum Feature : uint32_t {
   kModeSwitch = 1u << 19,     // a when/every body changes the mode that rate asks read
   kAbortWait = 1u << 20,      // `do wait d do A watching g`: g may abort the wait
   kExactBoundary = 1u << 21,  // a guard exactly on its boundary, not at its own root
+  kDefaultOrder = 1u << 22,   // chained defaults: p's default decides q's guard
 };
 
 struct FeatureInfo {

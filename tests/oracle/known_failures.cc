@@ -51,6 +51,12 @@ const std::vector<KnownFailure>& known_failures() {
        "n stays 0 (at t = 1.25 x is 6e-17 short of 0.25; only v's root is taken)",
        "n = 1 at t = 1.25: both roots are one instant (rare in generated models: 1 in the "
        "first 1000, seed 276)"},
+      {kDefaultOrder,
+       "var p, q;\ndiscrete int m = 0;\nalways if p >= 0.5 then q = 1 else q = 2,\n"
+       "always if m == 1 then p = 0 else p = 1\n",
+       "exit 70 at t = 0: paradox (q's default fires first, p undetermined; with the two "
+       "lines swapped the run gives p = 1, q = 1)",
+       "p = 1, q = 1 in either order (the paradox-free order of the defaults)"},
   };
   return v;
 }

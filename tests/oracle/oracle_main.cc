@@ -121,6 +121,7 @@ int main(int argc, char** argv) {
       ro.simultaneous = (features & kSimultaneous) != 0;
       ro.exact_boundary = (features & (kExactBoundary | kEdgeAfter)) != 0;
       ro.reset_at_root = (features & (kSelfReset | kSawtooth)) != 0;
+      ro.default_search = (features & kDefaultOrder) != 0;
       ref = simulate(model, ro);
       if (ref.accepted) break;
       ++rejected;

@@ -24,6 +24,7 @@ constexpr double kSameTime = 1e-9;
 
 struct Reject {
   std::string why;
+  bool paradox = false;
 };
 
 [[noreturn]] void reject(const std::string& why) { throw Reject{why}; }
@@ -48,7 +49,7 @@ double sign(double r) { return r > 0 ? 1.0 : (r < 0 ? -1.0 : 0.0); }
 
 class Sim {
  public:
-  Sim(const Model& m, const RefOptions& opt) : m_(m), opt_(opt) {
+  Sim(const Model& m, const RefOptions& opt) : m_(&m), opt_(opt) {
     for (size_t o = 0; o < m.objects.size(); ++o) {
       base_.push_back(vars_.size());
       const auto& c = cls(static_cast<int>(o));
@@ -72,12 +73,12 @@ class Sim {
 
   Trajectory run() {
     std::vector<Job> start;
-    for (size_t o = 0; o < m_.objects.size(); ++o) {
+    for (size_t o = 0; o < m_->objects.size(); ++o) {
       for (const auto& a : cls(static_cast<int>(o)).body)
         start.push_back({&a, static_cast<int>(o), 0});
     }
     instant(start, true);
-    const double until = m_.until;
+    const double until = m_->until;
     int points_here = 0;
     for (;;) {
       compute_mode();
@@ -138,8 +139,8 @@ class Sim {
           if (std::fabs(tr - next) > kEps) continue;
           if (!first_key) first_key = k;
           bool copy = k.second == first_key->second &&
-                      m_.objects[static_cast<size_t>(k.first)].cls ==
-                          m_.objects[static_cast<size_t>(first_key->first)].cls &&
+                      m_->objects[static_cast<size_t>(k.first)].cls ==
+                          m_->objects[static_cast<size_t>(first_key->first)].cls &&
                       fn[k] == fn[*first_key];
           if (!copy) reject("roots of two different guards at one time");
         }
@@ -148,7 +149,7 @@ class Sim {
       // Grid rows inside the interval; one at the event's own time is left to the event
       // (the comparison groups rows by time).
       for (;; ++grid_k_) {
-        double gt = static_cast<double>(grid_k_) * m_.dt;
+        double gt = static_cast<double>(grid_k_) * m_->dt;
         if (gt >= until - kSameTime || gt > tn + kSameTime) break;
         if (gt < tn - kSameTime) emit_at(gt);
       }
@@ -229,7 +230,7 @@ class Sim {
   enum class Values { kCur, kLeft, kStart };
 
   const ClassDecl& cls(int obj) const {
-    return m_.classes[static_cast<size_t>(m_.objects[static_cast<size_t>(obj)].cls)];
+    return m_->classes[static_cast<size_t>(m_->objects[static_cast<size_t>(obj)].cls)];
   }
   size_t g(int obj, int local) const {
     return base_[static_cast<size_t>(obj)] + static_cast<size_t>(local);
@@ -340,6 +341,8 @@ class Sim {
     if (c.kind == Cond::kBool) return cur_[g(obj, c.var)] != 0;
     if (c.kind == Cond::kNotBool) return cur_[g(obj, c.var)] == 0;
     double f = cmp_value(c, obj, Values::kCur);
+    // An algebraic variable no equation has determined yet: the guard is not entailed.
+    if (std::isnan(f)) return false;
     if (!opt_.reset_at_root && !first_ && !dir_all_outgoing_ && dir_keys_.count({obj, c.id}) &&
         std::fabs(cmp_value(c, obj, Values::kLeft) - f) > kEps) {
       reject("a reset of a variable read by the guard whose root caused the instant");
@@ -505,8 +508,23 @@ class Sim {
     }
     Sim alt(*this);
     alt.reverse_ = true;
-    alt.instant_once(due, first);
-    instant_once(due, first);
+    std::optional<Reject> alt_paradox;
+    try {
+      alt.instant_once(due, first);
+    } catch (const Reject& e) {
+      if (!e.paradox || !opt_.default_search) throw;
+      alt_paradox = e;
+    }
+    try {
+      instant_once(due, first);
+    } catch (const Reject& e) {
+      // A default fired in the wrong order: take the order without a paradox.
+      if (!e.paradox || !opt_.default_search || alt_paradox) throw;
+      alt.reverse_ = false;
+      *this = alt;
+      return;
+    }
+    if (alt_paradox) return;
     std::vector<std::string> p1(out_.prints.begin(), out_.prints.end());
     std::vector<std::string> p2(alt.out_.prints.begin(), alt.out_.prints.end());
     std::sort(p1.begin(), p1.end());
@@ -596,7 +614,9 @@ class Sim {
       if (!progress) break;
     }
     for (const auto& a : asks_) {
-      if (a.default_fired && judge(*a.c, a.obj)) reject("a paradox (a default's guard holds)");
+      if (a.default_fired && judge(*a.c, a.obj)) {
+        throw Reject{"a paradox (a default's guard holds)", true};
+      }
     }
     if (!opt_.reset_at_root && !first_ && !dir_all_outgoing_) {
       for (const auto& [k, c] : dir_keys_) {
@@ -774,7 +794,7 @@ class Sim {
     out_.rows.push_back(r);
   }
 
-  const Model& m_;
+  const Model* m_;  // a pointer: an instant's state is copied and assigned
   RefOptions opt_;
   std::vector<GVar> vars_;
   std::vector<size_t> base_;

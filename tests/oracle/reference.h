@@ -35,6 +35,10 @@ struct RefOptions {
   /// guard reads (a sawtooth, a watcher resetting its own guard's variable): the guard is
   /// then judged on the new value. Off: such models are rejected.
   bool reset_at_root = false;
+  /// Defaults fired in one order end in a paradox, in the other not: the instant is the
+  /// paradox-free one (HCC's backtracking; the reference tries first-to-last and
+  /// last-to-first only). Off: a paradox in either order rejects the model.
+  bool default_search = false;
 };
 
 struct Row {

@@ -191,5 +191,28 @@ TEST(Reference, ModeChangeByWait) {
   EXPECT_EQ(r.traj.rows.back().values[x], 0.75 - 2 * 1.25);
 }
 
+// Chained defaults: q's guard reads p, which p's default determines. Taken in the
+// written order (q's default first) they end in a paradox; the other order gives
+// p = 1, q = 1, which default_search finds.
+TEST(Reference, DefaultsInTheParadoxFreeOrder) {
+  Agent pd = wrap(Agent::kIfElse, tell(Agent::kAssign, 0, num(0)), cmp(var(2), CmpOp::kEq, num(1)));
+  pd.kids.push_back(tell(Agent::kAssign, 0, num(1)));
+  Agent qd =
+      wrap(Agent::kIfElse, tell(Agent::kAssign, 1, num(1)), cmp(var(0), CmpOp::kGe, num(0.5)));
+  qd.kids.push_back(tell(Agent::kAssign, 1, num(2)));
+  Model m = one_object({{"p", VarKind::kAlg, false, 0.0},
+                        {"q", VarKind::kAlg, false, 0.0},
+                        {"m", VarKind::kDiscInt, true, 0.0}},
+                       {wrap(Agent::kAlways, qd), wrap(Agent::kAlways, pd)}, 1.0);
+  EXPECT_FALSE(simulate(m, {}).accepted);
+  RefOptions o;
+  o.default_search = true;
+  auto r = simulate(m, o);
+  ASSERT_TRUE(r.accepted) << r.reject_reason;
+  EXPECT_EQ(r.traj.rows.front().values[col(r.traj, "a.p")], 1.0);
+  EXPECT_EQ(r.traj.rows.front().values[col(r.traj, "a.q")], 1.0);
+  EXPECT_EQ(r.traj.rows.back().values[col(r.traj, "a.q")], 1.0);
+}
+
 }  // namespace
 }  // namespace hcc::oracle
