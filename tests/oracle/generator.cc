@@ -31,6 +31,7 @@ const std::vector<FeatureInfo>& all_features() {
       {kSelfReset, "selfreset", "a when/every body resets the variable its guard reads"},
       {kModeSwitch, "modeswitch", "a when/every body changes the mode of the rate asks"},
       {kAbortWait, "abortwait", "do wait d do A watching g (an aborted wait)"},
+      {kDiscBool, "discbool", "a discrete bool mode: if b then x' = .. else ..; b = true"},
       {kDefaultOrder, "defaultorder",
        "chained defaults (if m == 1 then p = a else p = b; if p >= c then q = ... else ...)"},
       {kExactBoundary, "exactboundary",
@@ -183,6 +184,12 @@ class Gen {
   Cond guard() {
     int choice = pick(0, 9);
     guard_var_ = -1;
+    if (dbool_ >= 0 && choice == 2 && coin()) {
+      Cond c;
+      c.kind = coin() ? Cond::kBool : Cond::kNotBool;
+      c.var = dbool_;
+      return c;
+    }
     if (has(kTimeGuard) && choice == 0) {
       return cmp(Lin{0, {{TermKind::kTime, -1, 1.0}}}, coin() ? CmpOp::kGe : CmpOp::kGt,
                  constant(event_time(1, 28)));
@@ -214,7 +221,15 @@ class Gen {
     int n = pick(1, 2);
     for (int i = 0; i < n; ++i) {
       int what = pick(0, 2);
-      if (what == 0 && mode_ >= 0 && mode_ok) {
+      if (what == 0 && dbool_ >= 0 && mode_ok && coin()) {
+        if (std::find(used.begin(), used.end(), dbool_) != used.end()) continue;
+        used.push_back(dbool_);
+        Agent t;
+        t.kind = Agent::kBoolTell;
+        t.var = dbool_;
+        t.cond.kind = coin() ? Cond::kTrue : Cond::kFalse;
+        b.kids.push_back(t);
+      } else if (what == 0 && mode_ >= 0 && mode_ok) {
         if (std::find(used.begin(), used.end(), mode_) != used.end()) continue;
         used.push_back(mode_);
         b.kids.push_back(tell(Agent::kAssign, mode_, constant(pick(0, 2))));
@@ -274,6 +289,7 @@ class Gen {
     if (has(kUnless)) kinds.push_back(3);
     if (has(kCmpGuard) && index > 0) kinds.push_back(4);
     if (has(kWatching)) kinds.push_back(5);
+    if (dbool_ >= 0) kinds.push_back(6);
     int k = kinds[static_cast<size_t>(pick(0, static_cast<int>(kinds.size()) - 1))];
     auto always = [&](Agent a) { c.body.push_back(wrap(Agent::kAlways, std::move(a))); };
     switch (k) {
@@ -317,6 +333,15 @@ class Gen {
         always(a);
         break;
       }
+      case 6: {
+        Cond g;
+        g.kind = Cond::kBool;
+        g.var = dbool_;
+        Agent a = guarded(Agent::kIfElse, g, tell(Agent::kDeriv, x, constant(rate())));
+        a.kids.push_back(tell(Agent::kDeriv, x, constant(rate())));
+        always(a);
+        break;
+      }
       case 5: {
         Agent w = guarded(Agent::kWatching, Cond{},
                           wrap(Agent::kAlways, tell(Agent::kDeriv, x, constant(rate()))));
@@ -336,7 +361,7 @@ class Gen {
     thresholds_.clear();
     rate0_.clear();
     init_.clear();
-    mode_ = counter_ = bool_ = alg_ = -1;
+    mode_ = counter_ = bool_ = alg_ = dbool_ = -1;
     // Both classes use the names x, y, z: equal member names across classes.
     int ns = pick(1, 3);
     static const char* names[] = {"x", "y", "z"};
@@ -364,6 +389,10 @@ class Gen {
       c.body.push_back(wrap(Agent::kAlways,
                             tell(Agent::kAssign, alg_,
                                  Lin{eighths(-8, 8), {{TermKind::kTime, -1, slope[pick(0, 2)]}}})));
+    }
+    if (has(kDiscBool)) {
+      c.vars.push_back({"b", VarKind::kDiscBool, true, 0});
+      dbool_ = static_cast<int>(c.vars.size() - 1);
     }
     if (has(kBoolTell)) {
       c.vars.push_back({"f", VarKind::kPlainBool, false, 0});
@@ -455,7 +484,7 @@ class Gen {
   bool clash_ = false;
   std::vector<int> states_;
   std::vector<std::pair<int, Lin>> thresholds_;  // guards on states: var, threshold
-  int mode_ = -1, counter_ = -1, bool_ = -1, alg_ = -1;
+  int mode_ = -1, counter_ = -1, bool_ = -1, alg_ = -1, dbool_ = -1;
   int print_id_ = 0;
   int guard_var_ = -1;
   std::map<int, double> rate0_, init_;  // constant-rate states: rate, initial value

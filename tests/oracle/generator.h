@@ -38,6 +38,7 @@ enum Feature : uint32_t {
   kAbortWait = 1u << 20,      // `do wait d do A watching g`: g may abort the wait
   kExactBoundary = 1u << 21,  // a guard exactly on its boundary, not at its own root
   kDefaultOrder = 1u << 22,   // chained defaults: p's default decides q's guard
+  kDiscBool = 1u << 23,       // `discrete bool b`: rates by `if b then ... else ...`, tells
 };
 
 struct FeatureInfo {

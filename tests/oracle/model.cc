@@ -87,6 +87,10 @@ std::string cond(const ClassDecl& c, const Cond& g) {
       return c.vars[static_cast<size_t>(g.var)].name;
     case Cond::kNotBool:
       return "!" + c.vars[static_cast<size_t>(g.var)].name;
+    case Cond::kTrue:
+      return "true";
+    case Cond::kFalse:
+      return "false";
   }
   return "?";
 }
@@ -111,6 +115,9 @@ std::string agent(const ClassDecl& c, const Agent& a) {
     case Agent::kAssign:
       return v + " = " + lin(c, a.rhs);
     case Agent::kBoolTell:
+      if (a.cond.kind == Cond::kTrue || a.cond.kind == Cond::kFalse) {
+        return v + " = " + cond(c, a.cond);
+      }
       return v + " = (" + cond(c, a.cond) + ")";
     case Agent::kBlock: {
       std::string s = "{ ";
@@ -180,8 +187,15 @@ std::string print_model(const Model& m) {
         case VarKind::kPlainBool:
           s += "  var bool " + v.name;
           break;
+        case VarKind::kDiscBool:
+          s += "  discrete bool " + v.name;
+          break;
       }
-      if (v.has_init) s += " = " + num(v.init);
+      if (v.has_init && v.kind == VarKind::kDiscBool) {
+        s += v.init != 0 ? " = true" : " = false";
+      } else if (v.has_init) {
+        s += " = " + num(v.init);
+      }
       s += ";\n";
     }
     for (size_t i = 0; i < c.body.size(); ++i) {

@@ -17,10 +17,11 @@
 namespace hcc::oracle {
 
 enum class VarKind {
-  kCont,      // `var x = x0` with a derivative somewhere (a state)
-  kAlg,       // `var v` told by an equation under always (algebraic)
-  kDiscInt,   // `discrete int m = 0`
-  kPlainBool  // `var bool f`, told under always (closed world: false when untold)
+  kCont,       // `var x = x0` with a derivative somewhere (a state)
+  kAlg,        // `var v` told by an equation under always (algebraic)
+  kDiscInt,    // `discrete int m = 0`
+  kPlainBool,  // `var bool f`, told under always (closed world: false when untold)
+  kDiscBool    // `discrete bool b = false`, keeps its value unless told
 };
 
 struct VarDecl {
@@ -47,7 +48,7 @@ struct Lin {
 enum class CmpOp { kGe, kLe, kGt, kLt, kEq };
 
 struct Cond {
-  enum Kind { kCmp, kBool, kNotBool };
+  enum Kind { kCmp, kBool, kNotBool, kTrue, kFalse };
   Kind kind = kCmp;
   Lin lhs;  // kCmp: lhs op rhs
   CmpOp op = CmpOp::kGe;

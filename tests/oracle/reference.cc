@@ -259,11 +259,15 @@ class Sim {
         return v;
       }
       case VarKind::kDiscInt:
+      case VarKind::kDiscBool:
         return cur_[i];
       case VarKind::kPlainBool:
         return interval_bool_[i];
     }
     return 0;
+  }
+  bool is_bool(size_t i) const {
+    return vars_[i].kind == VarKind::kPlainBool || vars_[i].kind == VarKind::kDiscBool;
   }
   double term_at(const Term& tm, int obj, double tt) const {
     switch (tm.kind) {
@@ -338,6 +342,8 @@ class Sim {
 
   // A guard at an instant, on the current solution (semantics.md "Guards at a root").
   bool judge(const Cond& c, int obj) const {
+    if (c.kind == Cond::kTrue) return true;
+    if (c.kind == Cond::kFalse) return false;
     if (c.kind == Cond::kBool) return cur_[g(obj, c.var)] != 0;
     if (c.kind == Cond::kNotBool) return cur_[g(obj, c.var)] == 0;
     double f = cmp_value(c, obj, Values::kCur);
@@ -378,8 +384,13 @@ class Sim {
   // A guard on the right limit of the current instant, with the mode's rates.
   bool judge_right(const Cond& c, int obj, const std::vector<double>& rates,
                    const std::vector<double>& bools) const {
-    if (c.kind == Cond::kBool) return bools[g(obj, c.var)] != 0;
-    if (c.kind == Cond::kNotBool) return bools[g(obj, c.var)] == 0;
+    if (c.kind == Cond::kTrue) return true;
+    if (c.kind == Cond::kFalse) return false;
+    if (c.kind == Cond::kBool || c.kind == Cond::kNotBool) {
+      size_t i = g(obj, c.var);
+      double b = vars_[i].kind == VarKind::kDiscBool ? cur_[i] : bools[i];
+      return (b != 0) == (c.kind == Cond::kBool);
+    }
     double f = cmp_value(c, obj, Values::kCur);
     if (std::fabs(f) > kEps) return test(c.op, f);
     double r = cmp_rate(c, obj, rates);
@@ -457,7 +468,7 @@ class Sim {
     size_t n = cur_.size();
     std::vector<bool> done(n, false);
     for (size_t i = 0; i < n; ++i) {
-      if (vars_[i].kind == VarKind::kPlainBool) continue;
+      if (is_bool(i)) continue;
       if (!tells_[i]) {
         if (vars_[i].kind == VarKind::kAlg) {
           cur_[i] = std::numeric_limits<double>::quiet_NaN();
@@ -474,7 +485,7 @@ class Sim {
     for (bool progress = true; progress;) {
       progress = false;
       for (size_t i = 0; i < n; ++i) {
-        if (done[i] || vars_[i].kind == VarKind::kPlainBool) continue;
+        if (done[i] || is_bool(i)) continue;
         const Tell& t = *tells_[i];
         bool ready = true;
         for (const auto& tm : t.a->rhs.terms) {
@@ -487,13 +498,16 @@ class Sim {
       }
     }
     for (size_t i = 0; i < n; ++i) {
-      if (!done[i] && vars_[i].kind != VarKind::kPlainBool) reject("cyclic equations");
+      if (!done[i] && !is_bool(i)) reject("cyclic equations");
     }
     for (size_t i = 0; i < n; ++i) {
-      if (vars_[i].kind != VarKind::kPlainBool) continue;
-      cur_[i] = 0;
+      if (!is_bool(i)) continue;
+      // Closed world for plain bools; a discrete bool keeps its value unless told.
+      cur_[i] = vars_[i].kind == VarKind::kDiscBool ? left_[i] : 0;
       if (tells_[i] && tells_[i]->a) {
         cur_[i] = judge(tells_[i]->a->cond, tells_[i]->obj) ? 1 : 0;
+      } else if (tells_[i]) {
+        cur_[i] = tells_[i]->init;
       }
     }
   }
@@ -696,6 +710,7 @@ class Sim {
       }
       case Agent::kBoolTell: {
         size_t i = g(obj, a.var);
+        if (vars_[i].kind == VarKind::kDiscBool) reject("a discrete bool told during an interval");
         if (me.bool_tell[i]) reject("two tells of a bool in one mode");
         me.bool_tell[i] = std::make_pair(&a.cond, obj);
         root(a.cond);
