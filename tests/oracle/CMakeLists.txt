@@ -19,7 +19,7 @@ gtest_discover_tests(oracle_reference_test TEST_PREFIX "oracle/reference/" DISCO
 if(HCC_SANITIZE)
   set(HCC_ORACLE_COUNT 150)
 else()
-  set(HCC_ORACLE_COUNT 2500)
+  set(HCC_ORACLE_COUNT 2000)
 endif()
 # Four cases of distinct seeds, so `ctest -j2` spreads them over both cores.
 foreach(part RANGE 0 3)

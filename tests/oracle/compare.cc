@@ -97,15 +97,23 @@ std::string compare(const Trajectory& e, const Trajectory& g, double tol) {
       }
     }
   }
-  std::vector<std::string> pe = e.prints, pg = g.prints;
-  std::sort(pe.begin(), pe.end());
-  std::sort(pg.begin(), pg.end());
-  for (size_t i = 0; i < std::max(pe.size(), pg.size()); ++i) {
-    if (i >= pe.size() || i >= pg.size() || !same_line(pe[i], pg[i], tol)) {
-      return fmt::format(
-          "print output differs (sorted line {}):\n  expected '{}'\n  engine   '{}'\n", i,
-          i < pe.size() ? pe[i] : "(none)", i < pg.size() ? pg[i] : "(none)");
+  // Each expected line matches one engine line (numbers within tol), in any order.
+  std::vector<bool> used(g.prints.size(), false);
+  for (const auto& line : e.prints) {
+    bool found = false;
+    for (size_t j = 0; j < g.prints.size() && !found; ++j) {
+      if (!used[j] && same_line(line, g.prints[j], tol)) used[j] = found = true;
     }
+    if (!found) {
+      std::string all;
+      for (const auto& l : g.prints) all += "\n    " + l;
+      return fmt::format(
+          "print output differs: no engine line matches '{}'; the engine printed:{}\n", line, all);
+    }
+  }
+  for (size_t j = 0; j < g.prints.size(); ++j) {
+    if (!used[j])
+      return fmt::format("print output differs: the engine also printed '{}'\n", g.prints[j]);
   }
   return "";
 }
