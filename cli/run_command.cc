@@ -171,9 +171,12 @@ int open_outputs(const RunOptions& o, const std::string& csv_path, const Checked
       }
     }
   }
-  // Two outputs in one regular file would interleave two formats.
+  // Two outputs in one regular file would interleave two formats. (print output is the
+  // standard stream the user redirected: `2>&1` into a file is their choice.)
   for (size_t i = 0; i < outputs.size(); ++i) {
+    if (outputs[i] == &outs.print) continue;
     for (size_t j = i + 1; j < outputs.size(); ++j) {
+      if (outputs[j] == &outs.print) continue;
       if (outputs[i]->regular() && outputs[j]->regular() &&
           same_file(outputs[i]->identity(), outputs[j]->identity())) {
         return give_up(

@@ -51,7 +51,9 @@ struct Job {
 
 struct Persistent {
   Job job;
-  double since;  // runs at instants after `since`, and in intervals from `since` on
+  // The instant (EngineStats::point_phases) that started it: it runs at every later instant,
+  // including later instants at the same time, and in every interval after it.
+  long since;
 };
 
 struct Watcher {
@@ -67,6 +69,7 @@ struct Watcher {
   // The condition is false at the instant but true on its right limit (an edge right after
   // the instant): the watcher fires at an instant of its own at the same time.
   bool pending = false;
+  bool at_instant = false;  // the condition's value at the end of the last instant
 };
 
 struct Ask {
@@ -91,6 +94,7 @@ struct BoolTell {
   bool negate = false;
   EnvPtr env;
   lang::SourceRange range;
+  bool initial = false;  // a declared initial value: the weakest tell, any other one wins
 };
 
 struct Call {
@@ -108,16 +112,17 @@ std::string where(const lang::SourceRange& r) {
 
 // Notes after a run error: enough to locate it, not a listing of the whole model.
 constexpr size_t kMaxNotes = 8;
+// Rounds to settle the plain bools, and the watchers, at the start of an interval.
+constexpr int kMaxSettleRounds = 20;
 // The search over the defaults of one instant (point_phase) stops after this many attempts:
 // each is a full replay of the instant, and independent defaults need one attempt in all.
 constexpr int kMaxDefaultAttempts = 64;
 // Two times closer than this (relative to max(1, |t|)) are one: an output time that close to
 // an instant is that instant's row (IDA cannot step a distance of a few ulps anyway).
 constexpr double kSameTime = 1e-12;
-// The root filter (interval_phase): a root of an atom that started on its boundary
-// (kBoundaryTolerance, evaluator.h) within this relative time of the start is its value
+// The root filter (interval_phase) uses on_boundary and kCatchUpTime (evaluator.h): a root
+// of an atom that started on its boundary, within kCatchUpTime of the start, is its value
 // catching up with its right limit, not an event.
-constexpr double kCatchUpTime = 1e-9;
 
 struct Engine::Impl {
   Model& model;
@@ -172,7 +177,15 @@ struct Engine::Impl {
   };
   // At an instant a comparison is judged on the values there: a root's own atom is exactly
   // on its boundary (so `>=` holds and `>` does not); right limits are judged separately.
-  EvalContext ctx() { return EvalContext{model, &natives, t, false, &zero_atoms, nullptr}; }
+  // At an instant of its own for edges right after the last one (edge_instant), the
+  // instant stands for t+: comparisons on their boundary are judged on the right limit, so
+  // the condition that fired a watcher there holds there too.
+  EvalContext ctx() {
+    if (right_limit_instant)
+      return EvalContext{model, &natives, t, false, nullptr, &slope_fn, true};
+    return EvalContext{model, &natives, t, false, &zero_atoms, nullptr};
+  }
+  bool right_limit_instant = false;
   size_t nvars() const { return model.vars.size(); }
 
   // ------------------------------------------------------------------ expanding agents
@@ -199,10 +212,10 @@ struct Engine::Impl {
         break;
       case NodeKind::kAlways:
         expand({n.body.get(), job.env, job.scope});
-        persistent.push_back({{n.body.get(), job.env, job.scope}, t});
+        persistent.push_back({{n.body.get(), job.env, job.scope}, stats.point_phases});
         break;
       case NodeKind::kHence:
-        persistent.push_back({{n.body.get(), job.env, job.scope}, t});
+        persistent.push_back({{n.body.get(), job.env, job.scope}, stats.point_phases});
         break;
       case NodeKind::kWhen:
       case NodeKind::kEvery: {
@@ -669,6 +682,12 @@ struct Engine::Impl {
       }
       if (b.negate) v = 1.0 - v;
       double& slot = next[static_cast<size_t>(b.var)];
+      if (b.initial) {
+        // As for reals, a declared initial value gives way to what the instant tells.
+        auto other = std::find_if(bools.begin(), bools.end(),
+                                  [&](const BoolTell& o) { return o.var == b.var && !o.initial; });
+        if (other != bools.end()) continue;
+      }
       if (slot >= 0 && slot != v) {
         throw RunError(b.range, fmt::format("at t = {}: contradictory tells: bool {} is told both "
                                             "true and false",
@@ -768,10 +787,121 @@ struct Engine::Impl {
     out << line << "\n";
   }
 
+  // What the bodies still pending at this instant could tell (see attempt_instant): per
+  // variable, the bodies that could tell it; and the bodies whose tells are unknown.
+  struct PendingTells {
+    std::map<int, std::vector<const Node*>> by_var;
+    std::vector<const Node*> unknown;
+  };
+  std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
+
+  const std::pair<bool, std::set<int>>& tells_of(const Node* body, const EnvPtr& env) {
+    auto key = std::make_pair(body, env.get());
+    auto it = tells_cache.find(key);
+    if (it != tells_cache.end()) return it->second;
+    std::set<int> vars;
+    bool known = body_tells(*body, env, vars);
+    return tells_cache.emplace(key, std::make_pair(known, std::move(vars))).first->second;
+  }
+
+  // The bodies that could still run at this instant, and what they could tell: the asks,
+  // defaults and watchers whose guards allow them to fire now, closed over those whose
+  // guards read something an enabled body could tell.
+  PendingTells pending_tells() {
+    struct Candidate {
+      const Node* body;
+      EnvPtr env;
+      const Expr* guard;
+      bool enabled;
+    };
+    std::vector<Candidate> cands;
+    for (const auto& a : asks) {
+      if (a.fired || a.default_fired || a.skipped) continue;
+      auto c = ctx();
+      bool holds = eval_bool(*a.node->expr, *a.env, c);
+      if (a.node->kind == NodeKind::kIf)
+        cands.push_back({a.node->body.get(), a.env, a.node->expr.get(), holds});
+      const Node* d =
+          a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
+      if (d) cands.push_back({d, a.env, a.node->expr.get(), !holds});
+    }
+    for (const auto& w : watchers) {
+      if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
+      auto c = ctx();
+      bool ready =
+          w.pending || (eval_bool(*w.cond, *w.env, c) && (w.kind == Watcher::kWhen || !w.last));
+      cands.push_back({w.body, w.env, w.cond, ready});
+    }
+    PendingTells p;
+    std::set<int> told;
+    bool any_unknown = false;
+    std::vector<bool> added(cands.size(), false);
+    auto add = [&](size_t k) {
+      added[k] = true;
+      const auto& [known, vars] = tells_of(cands[k].body, cands[k].env);
+      if (!known) {
+        p.unknown.push_back(cands[k].body);
+        any_unknown = true;
+      }
+      for (int v : vars) {
+        p.by_var[v].push_back(cands[k].body);
+        told.insert(v);
+      }
+    };
+    for (size_t k = 0; k < cands.size(); ++k) {
+      if (cands[k].enabled) add(k);
+    }
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (size_t k = 0; k < cands.size(); ++k) {
+        if (added[k]) continue;
+        std::set<int> reads;
+        bool known = mentioned_vars(*cands[k].guard, *cands[k].env, reads);
+        bool meets = any_unknown || (!known && !told.empty());
+        for (int v : reads) meets = meets || told.count(v) > 0;
+        if (!meets) continue;
+        add(k);
+        grew = true;
+      }
+    }
+    return p;
+  }
+
+  // No pending body but the guard's own (`own`) could tell what the guard reads.
+  bool settled(const Expr& guard, const EnvPtr& env, std::initializer_list<const Node*> own,
+               const PendingTells& p) {
+    auto is_own = [&](const Node* b) { return std::find(own.begin(), own.end(), b) != own.end(); };
+    for (const Node* b : p.unknown) {
+      if (!is_own(b)) return false;
+    }
+    std::set<int> reads;
+    if (!mentioned_vars(guard, *env, reads)) return p.unknown.empty() && p.by_var.empty();
+    for (int v : reads) {
+      auto it = p.by_var.find(v);
+      if (it == p.by_var.end()) continue;
+      for (const Node* b : it->second) {
+        if (!is_own(b)) return false;
+      }
+    }
+    return true;
+  }
+
+  // A default could fire now (its guard does not hold).
+  bool can_default(const PendingTells&) {
+    for (auto& a : asks) {
+      bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
+      if (!has_default || a.fired || a.default_fired || a.skipped) continue;
+      auto c = ctx();
+      if (!eval_bool(*a.node->expr, *a.env, c)) return true;
+    }
+    return false;
+  }
+
   // One attempt at the instant from its start (see point_phase): expand what is due, then
   // solve, call, ask, watch and take defaults to a fixed point. Throws when the point it
   // reaches is inconsistent (a paradox, an over-determined system, ...).
   void attempt_instant(const std::vector<Job>& due, const std::vector<Equation>& extra) {
+    tells_cache.clear();
     eqs.clear();
     bools.clear();
     asks.clear();
@@ -779,7 +909,7 @@ struct Engine::Impl {
     prints.clear();
     for (const auto& q : extra) {
       if (model.vars[static_cast<size_t>(q.init_var)].type == lang::TypeKind::kBool) {
-        bools.push_back({q.init_var, q.expr, false, q.env, q.range});
+        bools.push_back({q.init_var, q.expr, false, q.env, q.range, true});
       } else {
         eqs.push_back(q);
       }
@@ -801,26 +931,38 @@ struct Engine::Impl {
       }
       // Re-solve before judging guards: a call may have told what they read.
       if (progress) continue;
-      for (size_t i = 0; i < asks.size(); ++i) {
-        if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
-          continue;
-        auto c = ctx();
-        if (eval_bool(*asks[i].node->expr, *asks[i].env, c)) {
+      // Asks and watchers whose guards hold fire one at a time (re-solving in between),
+      // settled ones first: a guard is settled when no body still pending at this instant
+      // (another ask's, a watcher's, a default's) could tell a variable it reads. So
+      // `if m == 0 then ...` waits for a `when ... do m = 1` that fires at the same instant,
+      // and the result does not depend on the order of the agents. When only unsettled
+      // ones are left, the first that holds fires (a cycle the analysis cannot order).
+      PendingTells pending = pending_tells();
+      for (int pass = 0; pass < 2 && !progress; ++pass) {
+        bool settled_only = pass == 0;
+        for (size_t i = 0; i < asks.size() && !progress; ++i) {
+          if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
+            continue;
+          auto c = ctx();
+          if (!eval_bool(*asks[i].node->expr, *asks[i].env, c)) continue;
+          if (settled_only &&
+              !settled(*asks[i].node->expr, asks[i].env,
+                       {asks[i].node->body.get(), asks[i].node->else_body.get()}, pending))
+            continue;
           asks[i].fired = true;
           recent_guards.push_back(asks[i].node->expr->range);
           Ask copy = asks[i];
           expand({copy.node->body.get(), copy.env, copy.scope});
-          progress = true;
-          break;  // re-solve before judging the next guard: this body may change it
+          progress = true;  // re-solve before judging the next guard: this body may change it
         }
-      }
-      if (progress) continue;
-      for (size_t i = 0; i < watchers.size(); ++i) {
-        Watcher& w = watchers[i];
-        if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
-        auto c = ctx();
-        bool now = w.pending || eval_bool(*w.cond, *w.env, c);
-        if (now && (w.pending || w.kind == Watcher::kWhen || !w.last)) {
+        for (size_t i = 0; i < watchers.size() && !progress; ++i) {
+          Watcher& w = watchers[i];
+          if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
+          auto c = ctx();
+          bool now = w.pending || eval_bool(*w.cond, *w.env, c);
+          if (!(now && (w.pending || w.kind == Watcher::kWhen || !w.last))) continue;
+          if (settled_only && !w.pending && !settled(*w.cond, w.env, {w.body, nullptr}, pending))
+            continue;
           w.pending = false;
           w.fired_now = true;
           if (w.kind == Watcher::kWhen) w.done = true;
@@ -828,8 +970,8 @@ struct Engine::Impl {
           Job body{w.body, w.env, w.scope};
           expand(body);
           progress = true;
-          break;
         }
+        if (settled_only && !progress && can_default(pending)) break;  // defaults first
       }
       if (progress) continue;
       for (size_t i = 0; i < asks.size(); ++i) {
@@ -958,6 +1100,8 @@ struct Engine::Impl {
         break;
       case ExprKind::kSum:
         return false;
+      case ExprKind::kDerivative:
+        return true;  // x' is not x: telling x' = v leaves x as it is at the instant
       default:
         break;
     }
@@ -1036,65 +1180,11 @@ struct Engine::Impl {
     return known;
   }
 
-  // Could something not yet run at this instant make the guard of `a` hold? At a default
-  // decision every ask, watcher and call that could run has run; what is left are the
-  // other defaults' bodies, and the asks and watchers those could enable in turn. So: the
-  // variables the unfired defaults' bodies tell, closed over the asks and watchers whose
-  // guards read them, must meet the variables the guard of `a` reads.
+  // Could something not yet run at this instant make the guard of default `a` hold? Only a
+  // body that can still run (pending_tells) and tells what the guard reads.
   bool guard_could_change(const Ask& a) {
-    std::set<int> reads;
-    bool reads_known = mentioned_vars(*a.node->expr, *a.env, reads);
-    if (reads_known && reads.empty()) return false;
-    std::set<int> told;
-    bool told_known = true;
-    auto default_body = [](const Ask& x) {
-      return x.node->kind == NodeKind::kUnless ? x.node->body.get() : x.node->else_body.get();
-    };
-    for (const auto& other : asks) {
-      if (&other == &a || other.fired || other.default_fired || other.skipped) continue;
-      if (const Node* b = default_body(other))
-        told_known = body_tells(*b, other.env, told) && told_known;
-    }
-    // Close over the asks and watchers that what is told could enable.
-    std::vector<std::pair<const Node*, EnvPtr>> waiting;  // (body, env) not yet enabled
-    std::vector<std::set<int>> waiting_reads;
-    std::vector<bool> waiting_known;
-    auto add_waiting = [&](const Expr& guard, const Node* body, const EnvPtr& env) {
-      std::set<int> r;
-      bool known = mentioned_vars(guard, *env, r);
-      waiting.push_back({body, env});
-      waiting_reads.push_back(std::move(r));
-      waiting_known.push_back(known);
-    };
-    for (const auto& other : asks) {
-      if (&other == &a || other.fired || other.default_fired ||
-          other.node->kind == NodeKind::kUnless)
-        continue;
-      add_waiting(*other.node->expr, other.node->body.get(), other.env);
-    }
-    for (const auto& w : watchers) {
-      if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
-      add_waiting(*w.cond, w.body, w.env);
-    }
-    std::vector<bool> enabled(waiting.size(), false);
-    for (bool grew = true; grew && told_known;) {
-      grew = false;
-      for (size_t k = 0; k < waiting.size(); ++k) {
-        if (enabled[k]) continue;
-        bool meets = !waiting_known[k] && !told.empty();
-        for (int v : waiting_reads[k]) meets = meets || told.count(v) > 0;
-        if (!meets) continue;
-        enabled[k] = true;
-        grew = true;
-        told_known = body_tells(*waiting[k].first, waiting[k].second, told) && told_known;
-      }
-    }
-    if (!told_known) return true;
-    if (!reads_known) return !told.empty();
-    for (int v : reads) {
-      if (told.count(v)) return true;
-    }
-    return false;
+    return !settled(*a.node->expr, a.env, {a.node->body.get(), a.node->else_body.get()},
+                    pending_tells());
   }
 
   // The next default decision: the given one when replaying, else fire.
@@ -1120,7 +1210,7 @@ struct Engine::Impl {
     first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
     rec.row(t, model, true);
     for (auto& p : persistent) {
-      if (p.since < t && alive(p.job.scope)) due.push_back(p.job);
+      if (p.since < stats.point_phases && alive(p.job.scope)) due.push_back(p.job);
     }
     std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
     drop_dead_child_envs();
@@ -1208,23 +1298,16 @@ struct Engine::Impl {
       decisions_given = nullptr;
     }
     for (const auto& p : prints) do_print(p);
-    // Edges are judged at the instant and on its right limit (docs/semantics.md, "Edges"):
-    // a condition false at the instant and true right after it fires its watcher at an
-    // instant of its own at the same time; `watching` aborts when either holds.
+    // Watchers are judged at the instant here, and on its right limit at the start of the
+    // next interval (interval_phase; docs/semantics.md, "Edges").
     for (auto& w : watchers) {
       if (!alive(w.scope) || w.done) continue;
       auto c = ctx();
-      bool now = eval_bool(*w.cond, *w.env, c);
-      bool right = guard_right(*w.cond, *w.env);
-      if (w.kind == Watcher::kWatching) {
-        if (now || right) {
-          w.target->aborted = true;
-          w.done = true;
-        }
-        continue;
+      w.at_instant = eval_bool(*w.cond, *w.env, c);
+      if (w.kind == Watcher::kWatching && w.at_instant) {
+        w.target->aborted = true;
+        w.done = true;
       }
-      if (right && !now && !w.fired_now) w.pending = true;
-      if (w.kind == Watcher::kEvery) w.last = right;
     }
     std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
     zero_atoms.clear();
@@ -1650,13 +1733,27 @@ struct Engine::Impl {
     output_k = std::max(output_k, k);
   }
 
-  // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
-  std::map<Atom, int> interval_phase(double stop) {
-    ++stats.intervals;
-    for (auto& v : model.vars) v.left = v.value;
-    // Closed world within the interval too: a plain bool holds only while an active
-    // agent tells it. Collect, set the bools, and collect again until they settle.
-    ModeParts parts;
+  // Roots that IDA located a rounding error apart are one event: an atom of the mode within
+  // its boundary at the root (on_boundary), moving across it, crossed at this
+  // instant too (x reaches 0.25 at t = 1.25 but sits 6e-17 short when another guard's
+  // root stops the interval there).
+  void add_simultaneous_roots(const Mode& mode, std::map<Atom, int>& fired) {
+    for (const auto& atom : mode.atoms) {
+      if (fired.count(atom)) continue;
+      EvalContext c{model, &natives, t, false, nullptr, nullptr};
+      double lhs = eval(*atom.first->a, *atom.second, c);
+      double rhs = eval(*atom.first->b, *atom.second, c);
+      double g = lhs - rhs;
+      if (std::abs(g) > kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) continue;
+      double sl = slope(*atom.first, *atom.second);
+      if (!on_boundary(lhs, rhs, sl, t)) continue;
+      if (sl == 0.0 || (g != 0.0 && (g > 0) == (sl > 0))) continue;  // not crossing here
+      fired[atom] = sl > 0 ? 1 : -1;
+    }
+  }
+
+  // The interval's agents with the plain bools settled on the right limit (interval_phase).
+  void collect_settled(ModeParts& parts) {
     for (int pass = 0;; ++pass) {
       parts = ModeParts{};
       for (const auto& p : persistent) {
@@ -1676,11 +1773,57 @@ struct Engine::Impl {
           changed = true;
         }
       }
-      if (!changed) break;
-      if (pass > 20)
+      if (!changed) return;
+      if (pass > kMaxSettleRounds)
         throw RunError(
             {}, fmt::format(
                     "at t = {}: boolean variables do not settle at the start of the interval", t));
+    }
+  }
+  bool edge_after = false;  // interval_phase stopped for an edge right after the instant
+
+  // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
+  std::map<Atom, int> interval_phase(double stop) {
+    ++stats.intervals;
+    for (auto& v : model.vars) v.left = v.value;
+    // Closed world within the interval too: a plain bool holds only while an active
+    // agent tells it. Collect, set the bools, and collect again until they settle. Then the
+    // watchers are judged on this right limit: a `watching` whose condition holds aborts
+    // its body (and the interval is collected again without it); a `when` or `every`
+    // whose condition is false at the instant and true here fires at an instant of its own
+    // at t+ (edge_after), before any time passes.
+    ModeParts parts;
+    for (int round = 0;; ++round) {
+      if (round > kMaxSettleRounds)
+        throw RunError({}, fmt::format("at t = {}: the watchers do not settle at the start of "
+                                       "the interval",
+                                       t));
+      collect_settled(parts);
+      bool aborted = false;
+      for (auto& w : watchers) {
+        if (w.kind != Watcher::kWatching || w.done || !alive(w.scope)) continue;
+        if (guard_right(*w.cond, *w.env)) {
+          w.target->aborted = true;
+          w.done = true;
+          aborted = true;
+        }
+      }
+      if (!aborted) break;
+    }
+    bool edge = false;
+    for (auto& w : watchers) {
+      if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
+      bool right = guard_right(*w.cond, *w.env);
+      if (right && !w.at_instant && !w.fired_now) {
+        w.pending = true;
+        edge = true;
+      }
+      if (w.kind == Watcher::kEvery) w.last = right;
+    }
+    std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
+    if (edge) {
+      edge_after = true;
+      return {};
     }
     for (const auto& w : watchers) {
       if (alive(w.scope) && !w.done) {
@@ -1743,7 +1886,7 @@ struct Engine::Impl {
     // after a bounce) can sit a rounding error on the wrong side of it (y = -1e-16, moving
     // up); IDA then reports a crossing right after the start that is only the value
     // catching up with its right limit. Such a root is ignored when all of these hold: the
-    // atom starts within kBoundaryTolerance of zero, moving towards the other side, and the
+    // atom starts on its boundary (on_boundary), moving towards the other side, and the
     // root comes within kCatchUpTime of the start. Any other root is real (the sawtooth's
     // `c >= 0.5` starts at c - 0.5 = -0.5: its next root is a real event).
     const double t0 = t;
@@ -1754,9 +1897,10 @@ struct Engine::Impl {
       double lhs = eval(*a.a, *mode.atoms[k].second, c);
       double rhs = eval(*a.b, *mode.atoms[k].second, c);
       double g0 = lhs - rhs;
+      if (g0 == 0.0 || std::abs(g0) > kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs)))
+        continue;
       double s0 = slope(a, *mode.atoms[k].second);
-      double tol = kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs));
-      if (g0 != 0.0 && std::abs(g0) <= tol && s0 != 0.0 && (g0 < 0) != (s0 < 0)) {
+      if (on_boundary(lhs, rhs, s0, t) && s0 != 0.0 && (g0 < 0) != (s0 < 0)) {
         catch_up[k] = s0 > 0 ? 1 : -1;
       }
     }
@@ -1790,7 +1934,10 @@ struct Engine::Impl {
             fired[mode.atoms[k]] = r.roots[k];
             real = true;
           }
-          if (real) break;
+          if (real) {
+            add_simultaneous_roots(mode, fired);
+            break;
+          }
           if (t < tout) continue;  // only catch-up roots: go on to the output time
         }
         if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
@@ -1835,20 +1982,21 @@ struct Engine::Impl {
 
   // ------------------------------------------------------------------ the run
 
-  // Watchers whose condition turned true right after the last instant fire now, at
-  // instants of their own at the same time (the Zeno guard bounds a chain of them).
-  void edges_right_after() {
-    auto pending = [&] {
-      return std::any_of(watchers.begin(), watchers.end(),
-                         [](const Watcher& w) { return w.pending && !w.done && alive(w.scope); });
-    };
-    while (pending()) {
-      std::string cause = "right limit of";
-      for (const auto& w : watchers) {
-        if (w.pending) cause += " " + where(w.cond->range);
-      }
-      point_phase({}, cause);
+  // Watchers whose condition turned true right after the last instant fire now, at an
+  // instant of its own at the same time that stands for t+ (right_limit_instant).
+  void edge_instant() {
+    std::string cause = "right limit of";
+    for (const auto& w : watchers) {
+      if (w.pending) cause += " " + where(w.cond->range);
     }
+    right_limit_instant = true;
+    try {
+      point_phase({}, cause);
+    } catch (...) {
+      right_limit_instant = false;
+      throw;
+    }
+    right_limit_instant = false;
   }
 
   void run() {
@@ -1861,7 +2009,6 @@ struct Engine::Impl {
     }
     for (const auto& task : model.initial) due.push_back({task.node, task.env, nullptr});
     point_phase(due, "start", initial_eqs);
-    edges_right_after();
     while (t < opt.t_end) {
       // A wait whose scope was aborted (by watching) makes no instant.
       std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });
@@ -1873,6 +2020,11 @@ struct Engine::Impl {
         t = stop;
       } else {
         fired = interval_phase(stop);
+        if (edge_after) {
+          edge_after = false;
+          edge_instant();
+          continue;
+        }
       }
       std::vector<Job> now;
       std::string cause;
@@ -1897,7 +2049,6 @@ struct Engine::Impl {
         timers.erase(timers.begin());
       }
       point_phase(now, cause);
-      edges_right_after();
     }
     rec.end();
   }

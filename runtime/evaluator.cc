@@ -486,7 +486,8 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
       }
       if (ctx.right_slope != nullptr && (!equality || ctx.slope_for_equality) &&
           std::abs(a - b) <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b))) {
-        return solver::apply_binary(op, (*ctx.right_slope)(e, env), 0.0);
+        double sl = (*ctx.right_slope)(e, env);
+        if (on_boundary(a, b, sl, ctx.t)) return solver::apply_binary(op, sl, 0.0);
       }
       return solver::apply_binary(op, a, b);
     }
@@ -744,12 +745,19 @@ solver::ExprId lower_unchecked(const Expr& e, const Env& env, LowerContext& lc) 
 
 }  // namespace
 
+bool on_boundary(double a, double b, double slope, double t) {
+  double g = std::abs(a - b), scale = 1.0 + std::abs(a) + std::abs(b);
+  if (g > kBoundaryTolerance * scale) return false;
+  return g <= kRoundingTolerance * scale ||
+         g <= std::abs(slope) * kCatchUpTime * (1.0 + std::abs(t));
+}
+
 std::pair<double, double> range_bounds(const Expr& lo_e, const Expr& hi_e, const Env& env,
                                        EvalContext& ctx, const lang::SourceRange& where) {
   double lo = eval(lo_e, env, ctx), hi = eval(hi_e, env, ctx);
   if (!lang::is_int_value(lo) || !lang::is_int_value(hi)) {
-    throw RunError(where, fmt::format("the bounds of a range must be whole numbers, found {}..{}",
-                                      lo, hi));
+    throw RunError(
+        where, fmt::format("the bounds of a range must be whole numbers, found {}..{}", lo, hi));
   }
   if (hi - lo + 1 > lang::kMaxElements) {
     throw RunError(where, fmt::format("the range {}..{} has {} indexes; the limit is {} "

@@ -43,10 +43,19 @@ struct Ref {
   const Binding* binding = nullptr;
 };
 
-/// A comparison whose g = a - b is within this relative distance of zero is on its boundary
-/// when judged on a right limit (rounding after a reset is ~1e-16 relative; IDA locates a
-/// root to ~1e-13 in time, which leaves g ~ slope * 1e-13).
-constexpr double kBoundaryTolerance = 1e-10;
+/// When is a comparison g = a - b "on its boundary" (judged by the sign of dg/dt on a
+/// right limit, or taken as crossing with a root that stopped the interval)? When g is a
+/// rounding error of its operands (kRoundingTolerance relative to 1 + |a| + |b|: a reset
+/// onto the boundary, 0.25 - 6e-17), or when g would reach zero within kCatchUpTime
+/// (relative to 1 + |t|) at its current rate (IDA locates roots to ~1e-13 in time, which
+/// leaves g ~ slope * 1e-13). A g that is merely small but slow (a ball's height 6e-11 at an
+/// apex, moving at 1e-13) is not on its boundary. kBoundaryTolerance bounds the search:
+/// a g larger than it (relative) is never on its boundary.
+constexpr double kRoundingTolerance = 1e-14;
+constexpr double kCatchUpTime = 1e-9;
+constexpr double kBoundaryTolerance = 1e-9;
+/// The rule above, for g = a - b at time t with dg/dt = slope.
+bool on_boundary(double a, double b, double slope, double t);
 
 /// An atom of a guard (a comparison) in one environment: the identity of a root function.
 using Atom = std::pair<const lang::Expr*, const Env*>;
@@ -114,9 +123,8 @@ solver::ExprId lower(const lang::Expr& e, const Env& env, LowerContext& ctx);
 /// The bounds of a `forall` or `sum` range (`lo..hi`), checked: finite whole numbers
 /// covering at most lang::kMaxElements indexes (an empty range is fine). Throws a RunError
 /// at `where` otherwise.
-std::pair<double, double> range_bounds(const lang::Expr& lo, const lang::Expr& hi,
-                                       const Env& env, EvalContext& ctx,
-                                       const lang::SourceRange& where);
+std::pair<double, double> range_bounds(const lang::Expr& lo, const lang::Expr& hi, const Env& env,
+                                       EvalContext& ctx, const lang::SourceRange& where);
 
 /// Calls `f` for each comparison atom of a bool guard (the candidates for root functions).
 /// Bool equalities (`flag = x > 1`) are looked into, by the checker's types.
