@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <cstdlib>
+#include <optional>
 #include <ostream>
+#include <string_view>
 
 #include "cli/exit_codes.h"
 #include "lang/ast_dump.h"
@@ -39,6 +41,22 @@ CheckedProgram::CheckedProgram(int max_errors) : diags(sources, max_errors) {
   natives = registry.declarations();
 }
 
+bool CheckedProgram::set_warnings(const std::vector<std::string>& values, std::ostream& err) {
+  for (const auto& v : values) {
+    std::optional<lang::Warning> w;
+    if (v.rfind("no-", 0) == 0) w = lang::warning_by_name(std::string_view(v).substr(3));
+    if (!w) {
+      err << fmt::format(
+          "hcc: error: unknown warning option '-W{}': write -Wno-<name>, where the "
+          "names are {}\n",
+          v, lang::warning_names());
+      return false;
+    }
+    diags.disable(*w);
+  }
+  return true;
+}
+
 bool CheckedProgram::load(const std::string& file, const std::vector<std::string>& include_dirs,
                           std::ostream& err) {
   lang::DiskFileSource disk;
@@ -64,6 +82,7 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
   int exit_code = kExitOk;
   for (const auto& file : options.files) {
     CheckedProgram program(options.max_errors);
+    if (!program.set_warnings(options.warnings, err)) return kExitUsage;
     if (!program.load(file, options.include_dirs, err)) {
       if (exit_code == kExitOk) exit_code = kExitUsage;
       continue;

@@ -22,7 +22,8 @@ struct CheckOptions {
   std::vector<std::string> include_dirs;
   int max_errors = 20;
   bool dump_ast = false;
-  bool quiet = false;  // no "ok" line per file
+  bool quiet = false;                 // no "ok" line per file
+  std::vector<std::string> warnings;  // -W values: "no-<name>" silences a warning
 };
 
 /// The directories searched for imports: -I folders, then $HCC_PATH, then the library
@@ -40,6 +41,8 @@ struct CheckedProgram {
   lang::CheckResult checked;
 
   explicit CheckedProgram(int max_errors);
+  /// Applies `-W` values (`no-<name>`); false (after saying why on `err`) for an unknown one.
+  bool set_warnings(const std::vector<std::string>& values, std::ostream& err);
   /// Loads and checks `file`; false (after saying so on `err`) if it cannot be read.
   bool load(const std::string& file, const std::vector<std::string>& include_dirs,
             std::ostream& err);

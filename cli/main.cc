@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
       ->default_val(20);
   check_cmd->add_flag("--dump-ast", check.dump_ast, "Print the main file's syntax tree");
   check_cmd->add_flag("-q,--quiet", check.quiet, "Print nothing for valid files");
+  check_cmd
+      ->add_option("-W", check.warnings,
+                   fmt::format("-Wno-<name> silences a warning ({})", hcc::lang::warning_names()))
+      ->allow_extra_args(false);
 
   RunOptions run;
   auto* run_cmd = app.add_subcommand("run", "Check and simulate a model, writing a CSV");
@@ -97,6 +101,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, kMaxErrorsLimit))
       ->default_val(20);
   run_cmd->add_flag("--stats", run.stats, "Print solver statistics on standard error");
+  run_cmd->add_option("-W", run.warnings, "-Wno-<name> silences a warning, as for check")
+      ->allow_extra_args(false);
 
   PlotOptions plot;
   auto* plot_cmd =

@@ -34,7 +34,12 @@ void report(const runtime::RunError& e, lang::Diagnostics& diags, std::ostream& 
     for (const auto& [r, text] : e.notes) {
       if (r.valid()) lang::Diagnostics::note(d, r, text);
     }
-    diags.print(err);
+    // Only this one: the checker's warnings were printed before the run.
+    if (d != nullptr) {
+      err << diags.render(*d);
+    } else {
+      err << "hcc: error: " << e.what() << "\n";
+    }
   } else {
     err << "hcc: error: " << e.what() << "\n";
   }
@@ -211,6 +216,7 @@ int run_model(const RunOptions& o, std::ostream& err) {
   if (!parse_params(o.params, overrides, err)) return kExitUsage;
 
   CheckedProgram program(o.max_errors);
+  if (!program.set_warnings(o.warnings, err)) return kExitUsage;
   if (!program.load(o.file, o.include_dirs, err)) return kExitUsage;
   if (program.print_diagnostics(o.file, err)) return kExitModelError;
   auto& registry = program.registry;

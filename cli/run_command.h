@@ -47,6 +47,7 @@ struct RunOptions {
   double zeno_gap = 1e-6;
   double max_rows = kDefaultMaxRows;
   int max_errors = 20;
+  std::vector<std::string> warnings;  // -W values, as for `hcc check`
   bool stats = false;
   bool dt_given = false;  // --dt was on the command line
 };

@@ -22,6 +22,51 @@ Diagnostic* Diagnostics::warning(SourceRange range, std::string message) {
   return &diags_.back();
 }
 
+namespace {
+
+struct WarningInfo {
+  Warning w;
+  const char* name;
+};
+constexpr WarningInfo kWarnings[] = {
+    {Warning::kAskAtCreation, "ask-at-creation"},
+    {Warning::kResetWithoutPrev, "reset-without-prev"},
+    {Warning::kOverdetermined, "overdetermined"},
+};
+
+}  // namespace
+
+const char* warning_name(Warning w) {
+  for (const auto& i : kWarnings) {
+    if (i.w == w) return i.name;
+  }
+  return "?";
+}
+
+std::optional<Warning> warning_by_name(std::string_view name) {
+  for (const auto& i : kWarnings) {
+    if (name == i.name) return i.w;
+  }
+  return std::nullopt;
+}
+
+std::string warning_names() {
+  std::string s;
+  for (const auto& i : kWarnings) {
+    if (!s.empty()) s += ", ";
+    s += i.name;
+  }
+  return s;
+}
+
+Diagnostic* Diagnostics::warning(Warning w, SourceRange range, std::string message) {
+  if (disabled_.count(w)) return nullptr;
+  if (range.valid() && allowed_.count({range.file, range.begin.line, w})) {
+    return nullptr;
+  }
+  return warning(range, fmt::format("{} [-W{}]", message, warning_name(w)));
+}
+
 void Diagnostics::note(Diagnostic* d, SourceRange range, std::string message) {
   if (d == nullptr) return;
   d->notes.push_back({Severity::kNote, range, std::move(message), {}});

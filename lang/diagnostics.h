@@ -13,7 +13,11 @@
 
 #include <deque>
 #include <iosfwd>
+#include <optional>
+#include <set>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "lang/source.h"
@@ -21,6 +25,17 @@
 namespace hcc::lang {
 
 enum class Severity { kError, kWarning, kNote };
+
+/// The named warnings (docs/language.md, section 9.6). Each can be silenced for a whole run
+/// (`-Wno-<name>` on the command line) or for one line (`// hcc-allow: <name>` at the end
+/// of the line, or alone on the line before it).
+enum class Warning { kAskAtCreation, kResetWithoutPrev, kOverdetermined };
+
+/// The name of a warning, as in `-Wno-<name>` and `// hcc-allow: <name>`.
+const char* warning_name(Warning w);
+std::optional<Warning> warning_by_name(std::string_view name);
+/// Every warning name, comma-separated, for messages about an unknown one.
+std::string warning_names();
 
 struct Diagnostic {
   Severity severity = Severity::kError;
@@ -37,6 +52,13 @@ class Diagnostics {
   /// Reports an error; returns a handle to attach notes. Past the cap it is counted only.
   Diagnostic* error(SourceRange range, std::string message);
   Diagnostic* warning(SourceRange range, std::string message);
+  /// A named warning; null (nothing reported) when it is disabled or allowed on its line.
+  /// The message gets ` [-W<name>]` appended, so the reader knows what to silence.
+  Diagnostic* warning(Warning w, SourceRange range, std::string message);
+  /// Silences a warning everywhere (`-Wno-<name>`).
+  void disable(Warning w) { disabled_.insert(w); }
+  /// Silences a warning on `line` of `file` (`// hcc-allow:`).
+  void allow(int file, int line, Warning w) { allowed_.insert({file, line, w}); }
   static void note(Diagnostic* d, SourceRange range, std::string message);
 
   int error_count() const { return errors_; }
@@ -44,6 +66,7 @@ class Diagnostics {
   /// True once the cap is reached: callers may stop early.
   bool at_limit() const { return errors_ >= max_errors_; }
   const std::deque<Diagnostic>& all() const { return diags_; }
+  const SourceManager& sources() const { return sources_; }
 
   /// Prints every diagnostic (and a line about suppressed ones) to `out`.
   void print(std::ostream& out) const;
@@ -56,6 +79,14 @@ class Diagnostics {
   int errors_ = 0;
   int suppressed_ = 0;
   std::deque<Diagnostic> diags_;  // deque: handles stay valid as more arrive
+  std::set<Warning> disabled_;
+  struct Allowed {
+    int file;
+    int line;
+    Warning w;
+    auto operator<=>(const Allowed&) const = default;
+  };
+  std::set<Allowed> allowed_;
 };
 
 }  // namespace hcc::lang

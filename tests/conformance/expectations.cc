@@ -28,6 +28,7 @@ Expectations parse_expectations(const std::string& text) {
   static const std::regex runtime(R"(//\s*expect runtime error: ?(.*)$)");
   static const std::regex exit_re(R"(//\s*expect exit: *(\d+))");
   static const std::regex args_re(R"(//\s*args: *(.*)$)");
+  static const std::regex no_warnings(R"(//\s*expect no warnings\s*$)");
   std::istringstream in(text);
   std::string line;
   int n = 0;
@@ -47,6 +48,8 @@ Expectations parse_expectations(const std::string& text) {
       x.output.push_back(m[1]);
     } else if (std::regex_search(line, m, exit_re)) {
       x.exit_code = std::stoi(m[1]);
+    } else if (std::regex_search(line, m, no_warnings)) {
+      x.no_warnings = true;
     } else if (std::regex_search(line, m, args_re)) {
       std::istringstream words(m[1].str());
       std::string w;
@@ -102,7 +105,7 @@ std::vector<std::string> compare(const Expectations& want, const std::string& ca
     if (used[i] || r.severity == "note") continue;
     // A run error is printed as a located diagnostic; `expect runtime error` covers it.
     if (!want.runtime_errors.empty()) continue;
-    if (r.severity == "warning") continue;  // warnings need not be listed
+    if (r.severity == "warning" && !want.no_warnings) continue;  // need not be listed
     problems.push_back(fmt::format("unexpected {} at {}:{}:{}: {}", r.severity, r.file, r.line,
                                    r.column, r.message));
   }

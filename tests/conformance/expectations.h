@@ -4,6 +4,7 @@
 //   // expect error line 7: unterminated comment
 //   // expect error in lib.hcc line 3: duplicate class
 //   // expect warning: shadows
+//   // expect no warnings        (any warning not expected above is then a failure)
 //   // expect: 42                (a line the program prints, in order; for `hcc run`)
 //   // expect runtime error: Zeno  (exit 70 and this text on stderr; the located
 //                                  diagnostics of the run error need no other expectation)
@@ -29,6 +30,7 @@ struct Expectations {
   std::vector<std::string> runtime_errors;  // substrings of stderr
   std::vector<std::string> args;            // hcc arguments before the file
   int exit_code = -1;                       // -1: derived from the other expectations
+  bool no_warnings = false;                 // warnings not listed fail the case
 };
 
 Expectations parse_expectations(const std::string& text);
