@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
+#include <string_view>
 
+#include "lang/checker.h"
 #include "lang/parser.h"
 
 namespace hcc::lang::build {
@@ -342,6 +345,119 @@ std::string token_display(const std::string& n) {
     return n;
   }
   return "'" + n + "'";
+}
+
+namespace {
+
+std::string_view text_between(const ParseContext& ctx, SourcePos a, SourcePos b) {
+  if (a.line != b.line || b.column < a.column) return {};
+  std::string_view line = ctx.sources.line_text(ctx.file, a.line);
+  size_t from = static_cast<size_t>(a.column - 1);
+  if (from > line.size()) return {};
+  std::string_view t = line.substr(from, static_cast<size_t>(b.column - a.column));
+  while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+  return t;
+}
+
+// The right operand of a comparison, read from the source after `from` up to what ends
+// an operand at this bracket level (`,`, `;`, `&&`, `then`, a closing bracket, ...).
+std::string_view operand_after(const ParseContext& ctx, SourcePos from) {
+  std::string_view line = ctx.sources.line_text(ctx.file, from.line);
+  size_t b = static_cast<size_t>(from.column - 1);
+  if (b > line.size()) return {};
+  size_t i = b;
+  int depth = 0;
+  auto word_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  while (i < line.size()) {
+    char c = line[i];
+    if (c == '(' || c == '[') {
+      ++depth;
+    } else if (c == ')' || c == ']') {
+      if (--depth < 0) break;
+    } else if (depth == 0 &&
+               (c == ',' || c == ';' || c == '{' || c == '}' || c == '?' || c == ':' || c == '&' ||
+                c == '|' || c == '<' || c == '>' || c == '=' || c == '!' ||
+                (c == '/' && i + 1 < line.size() && line[i + 1] == '/'))) {
+      break;
+    } else if (word_char(c)) {
+      size_t e = i;
+      while (e < line.size() && word_char(line[e])) ++e;
+      std::string_view w = line.substr(i, e - i);
+      if (depth == 0 && (w == "then" || w == "do" || w == "else" || w == "and" || w == "or")) {
+        break;
+      }
+      i = e;
+      continue;
+    }
+    ++i;
+  }
+  std::string_view t = line.substr(b, i - b);
+  while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+  return t;
+}
+
+std::string keyword_hint(const std::string& word, const std::string& keyword) {
+  return fmt::format("unknown name '{}'; did you mean the keyword '{}'?", word, keyword);
+}
+
+}  // namespace
+
+std::optional<SyntaxHint> syntax_hint(const ParseContext& ctx, const std::string* ident,
+                                      SourceRange where, bool comparison, bool at_then_or_do,
+                                      const std::vector<std::string>& expected) {
+  // The lookahead itself is a keyword misspelt where the grammar wants that keyword
+  // (`do A wathcing c`, `if c thne A`, `class A extnds B`).
+  if (ident != nullptr) {
+    std::vector<std::string> keywords;
+    for (const auto& t : expected) {
+      if (t.size() > 2 && t.front() == '\'' && std::isalpha(static_cast<unsigned char>(t[1]))) {
+        keywords.push_back(t.substr(1, t.size() - 2));
+      }
+    }
+    std::string k = closest_name(*ident, keywords);
+    if (!k.empty()) return SyntaxHint{where, keyword_hint(*ident, k)};
+  }
+  // A chained comparison: `a < b < c` (comparisons do not associate).
+  if (comparison && !ctx.runs.empty()) {
+    const auto& run = ctx.runs.back();
+    if (run.comparison && run.previous_comparison) {
+      const SourceRange& first = *run.previous_comparison;
+      const SourceRange& second = *run.comparison;
+      std::string_view left = text_between(ctx, run.previous_comparison_left, first.begin);
+      std::string_view op1 = text_between(ctx, first.begin, first.end);
+      std::string_view mid = text_between(ctx, first.end, second.begin);
+      std::string_view op2 = text_between(ctx, second.begin, second.end);
+      std::string_view right = second.begin.line == second.end.line ? operand_after(ctx, second.end)
+                                                                    : std::string_view();
+      if (!left.empty() && !mid.empty() && !right.empty()) {
+        return SyntaxHint{second, fmt::format("chained comparison: write {} {} {} && {} {} {}",
+                                              left, op1, mid, mid, op2, right)};
+      }
+      return SyntaxHint{second,
+                        "chained comparison: comparisons do not chain; write a < b && b < c"};
+    }
+  }
+  // The statement began with a misspelt keyword (`alwyas x' = 1`, `wiat 1 do A`). Class
+  // names start with a capital by convention, so only a lower-case word (or a keyword in
+  // the wrong case) is taken for a keyword.
+  // A word followed by an operator began an expression (`war = 1 +;` is not `var`), and
+  // one followed by `(` a call, unless the error is at the `then` or `do` a misspelt
+  // `unless (c) then` or `when (c) do` would have.
+  if (ctx.statement_word && !ctx.statement_word->next_continues &&
+      (!ctx.statement_word->next_paren || at_then_or_do)) {
+    const auto& w = *ctx.statement_word;
+    std::string k = closest_keyword(w.text);
+    bool lower = !w.text.empty() && std::islower(static_cast<unsigned char>(w.text[0]));
+    bool same_but_case = !k.empty() && k.size() == w.text.size() &&
+                         std::equal(k.begin(), k.end(), w.text.begin(), [](char a, char b) {
+                           return std::tolower(static_cast<unsigned char>(a)) ==
+                                  std::tolower(static_cast<unsigned char>(b));
+                         });
+    if (!k.empty() && (lower || same_but_case)) return SyntaxHint{w.range, keyword_hint(w.text, k)};
+  }
+  return std::nullopt;
 }
 
 std::string syntax_message(const ParseContext& ctx, const std::string& got, bool at_end,

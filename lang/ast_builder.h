@@ -5,6 +5,7 @@
 // later passes never see a tree deep enough to overflow the stack.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,16 @@ ExprPtr sum(ParseContext& ctx, SourceRange r, std::string index, SourceRange ind
 
 /// How a Bison token name reads in a message: `identifier`, or a quoted keyword `'do'`.
 std::string token_display(const std::string& bison_name);
+/// A more specific syntax error where the scanner's history shows a known slip: a
+/// misspelt keyword (`alwyas x' = 1`, `do A wathcing c`) or a chained comparison
+/// (`0 < x < 1`). `ident` is the lookahead's text when it is an identifier.
+struct SyntaxHint {
+  SourceRange range;
+  std::string message;
+};
+std::optional<SyntaxHint> syntax_hint(const ParseContext& ctx, const std::string* ident,
+                                      SourceRange where, bool comparison, bool at_then_or_do,
+                                      const std::vector<std::string>& expected);
 /// The text of a syntax error, with a hint about the innermost unclosed bracket.
 std::string syntax_message(const ParseContext& ctx, const std::string& got, bool at_end,
                            const std::vector<std::string>& expected);

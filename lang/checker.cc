@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <optional>
 #include <set>
 #include <unordered_map>
@@ -80,6 +82,13 @@ std::string closest_name(const std::string& name, const std::vector<std::string>
   return best;
 }
 
+std::string closest_keyword(const std::string& name) {
+  static const std::vector<std::string> kKeywords = {
+      "always", "hence",    "when",  "every", "watching", "wait",   "unless", "forall",
+      "method", "function", "class", "var",   "discrete", "import", "new"};
+  return closest_name(name, kKeywords);
+}
+
 namespace {
 
 // What an expression's check yields: its type, and whether its value can change during
@@ -149,6 +158,19 @@ class Checker {
       if (cls->node != nullptr) check_class(*cls);
     }
     check_top_level();
+    if (!diags_.has_errors()) {
+      for (auto& [name, cls] : result_.classes) {
+        if (cls->node == nullptr) continue;
+        std::vector<const Node*> body;
+        for (const auto& item : cls->node->block->items) body.push_back(item.get());
+        overdetermined(body, cls.get());
+      }
+      std::vector<const Node*> top;
+      for (const auto& prog : comp_.programs) {
+        for (const auto& item : prog.items) top.push_back(item.get());
+      }
+      overdetermined(top, nullptr);
+    }
     result_.ok = !diags_.has_errors();
     return std::move(result_);
   }
@@ -378,8 +400,12 @@ class Checker {
     std::vector<std::string> names;
     for (const auto& [k, v] : result_.classes) names.push_back(k);
     std::string hint = closest_name(n, names);
-    diags_.error(r, hint.empty() ? fmt::format("unknown class '{}'", n)
-                                 : fmt::format("unknown class '{}'; did you mean '{}'?", n, hint));
+    std::string keyword = hint.empty() ? closest_keyword(n) : std::string();
+    diags_.error(r, !hint.empty() ? fmt::format("unknown class '{}'; did you mean '{}'?", n, hint)
+                    : !keyword.empty() ? fmt::format("unknown class '{}'; did you mean the keyword "
+                                                     "'{}'?",
+                                                     n, keyword)
+                                       : fmt::format("unknown class '{}'", n));
   }
 
   void resolve_bases() {
@@ -560,7 +586,7 @@ class Checker {
       cls_ = &cls;
       scopes_.clear();
     }
-    check_items(n.block->items, /*class_body=*/true);
+    in_place(Place{true, false, false}, [&] { check_items(n.block->items, /*class_body=*/true); });
     cls_ = nullptr;
   }
 
@@ -577,7 +603,7 @@ class Checker {
         if (is_declaration(item->kind)) {
           check_decl(*item);
         } else {
-          agent(*item);
+          in_place(Place{true, false, false}, [&] { agent(*item); });
         }
       }
     }
@@ -640,7 +666,7 @@ class Checker {
       case NodeKind::kMethod: {
         SymbolTable params = param_table(n.params);
         scopes_.push_back(&params);
-        block(*n.block);
+        in_place(Place{false, false, true}, [&] { block(*n.block); });
         scopes_.pop_back();
         break;
       }
@@ -729,6 +755,38 @@ class Checker {
 
   // ------------------------------------------------------------------ agents
 
+  // Where an agent runs (for the warnings of docs/language.md 9.6 and the guard rule):
+  // `at_creation`: once, when its object is created (top level, class body);
+  // `continuous`: over time (under always or hence, not below a later instant);
+  // `instant_body`: in the body of an ask, when, every, wait or method (an instant).
+  struct Place {
+    bool at_creation = false;
+    bool continuous = false;
+    bool instant_body = false;
+  };
+
+  // Runs `f` at place `p`, then restores the place.
+  template <typename F>
+  void in_place(Place p, F f) {
+    Place saved = place_;
+    place_ = p;
+    f();
+    place_ = saved;
+  }
+
+  // The body of an ask: at the ask's instant. `warned`: the ask was warned about as judged
+  // at creation, and the asks inside it need not be again.
+  void ask_body(const Node& body, bool warned) {
+    Place p = place_;
+    p.instant_body = true;
+    if (warned) p.at_creation = false;
+    in_place(p, [&] { agent(body); });
+  }
+
+  void later_instant_body(const Node& body) {
+    in_place(Place{false, false, true}, [&] { agent(body); });
+  }
+
   void agent(const Node& n) {
     if (diags_.at_limit()) return;
     switch (n.kind) {
@@ -739,25 +797,25 @@ class Checker {
         block(n);
         break;
       case NodeKind::kIf:
-        guard(*n.expr, "if");
-        agent(*n.body);
-        if (n.else_body) agent(*n.else_body);
+      case NodeKind::kUnless: {
+        const char* what = n.kind == NodeKind::kIf ? "if" : "unless";
+        guard(*n.expr, what);
+        bool warned = ask_at_creation(n, what);
+        ask_body(*n.body, warned);
+        if (n.else_body) ask_body(*n.else_body, warned);
         break;
-      case NodeKind::kUnless:
-        guard(*n.expr, "unless");
-        agent(*n.body);
-        break;
+      }
       case NodeKind::kAlways:
       case NodeKind::kHence:
-        agent(*n.body);
+        in_place(Place{false, true, false}, [&] { agent(*n.body); });
         break;
       case NodeKind::kWhen:
         guard(*n.expr, "when");
-        agent(*n.body);
+        later_instant_body(*n.body);
         break;
       case NodeKind::kEvery:
         guard(*n.expr, "every");
-        agent(*n.body);
+        later_instant_body(*n.body);
         break;
       case NodeKind::kWatching:
         agent(*n.body);
@@ -773,7 +831,7 @@ class Checker {
           diags_.error(n.expr->range,
                        fmt::format("the delay of 'wait' must be >= 0, found {}", *c));
         }
-        agent(*n.body);
+        later_instant_body(*n.body);
         break;
       }
       case NodeKind::kNew: {
@@ -832,7 +890,16 @@ class Checker {
 
   void guard(const Expr& e, const char* what) {
     Val v = expr(e);
-    if (v.type.is_error() || v.type.kind == TypeKind::kBool) return;
+    if (v.type.kind == TypeKind::kBool) {
+      // A guard of when/every/watching is watched over time wherever it is; an ask only
+      // under always or hence.
+      std::string w = what;
+      if (w == "when" || w == "every" || w == "watching" || place_.continuous) {
+        bool_function_in_guard(e, what);
+      }
+      return;
+    }
+    if (v.type.is_error()) return;
     std::string hint;
     if (v.type.is_numeric()) hint = " (compare it, for example 'x > 0')";
     diags_.error(e.range, fmt::format("the condition of '{}' must be bool, found {}{}", what,
@@ -864,6 +931,427 @@ class Checker {
       diags_.error(e.range,
                    "this equation constrains no variable (it mentions only "
                    "parameters and constants)");
+    }
+    if (place_.continuous) bool_function_in_guard(e, "");
+    if (place_.instant_body) reset_without_prev(e);
+  }
+
+  // ------------------------------------------------------------------ what reads variables
+
+  // The first part of `e` whose value can change during a run: a variable, `time`,
+  // `prev`, a derivative, or a call of a user function whose body reads one (parameters,
+  // loop indexes, constants and calls with constant arguments do not). Null if none.
+  const Expr* first_variable(const Expr& e) {
+    switch (e.kind) {
+      case ExprKind::kNumber:
+      case ExprKind::kBool:
+      case ExprKind::kString:
+        return nullptr;
+      case ExprKind::kName:
+      case ExprKind::kMember:
+      case ExprKind::kIndex: {
+        if (const Symbol* s = referenced(e)) {
+          if (s->kind == SymbolKind::kVar || s->kind == SymbolKind::kDiscrete ||
+              s->kind == SymbolKind::kTime) {
+            return &e;
+          }
+        } else if (e.kind == ExprKind::kName) {
+          return nullptr;  // an error already reported
+        }
+        if (e.kind == ExprKind::kIndex) {
+          if (const Expr* v = first_variable(*e.b)) return v;
+        }
+        return e.a ? first_variable(*e.a) : nullptr;
+      }
+      case ExprKind::kDerivative:
+        return &e;
+      case ExprKind::kCall: {
+        if (e.a->kind == ExprKind::kName && e.a->text == "prev") return &e;
+        for (const auto& a : e.args) {
+          if (const Expr* v = first_variable(*a.value)) return v;
+        }
+        if (e.a->kind == ExprKind::kMember) {
+          if (const Expr* v = first_variable(*e.a->a)) return v;
+        }
+        auto it = called_.find(&e);
+        if (it != called_.end() && function_reads_variables(*it->second->node)) return &e;
+        return nullptr;
+      }
+      case ExprKind::kUnary:
+        return first_variable(*e.a);
+      case ExprKind::kBinary: {
+        if (const Expr* v = first_variable(*e.a)) return v;
+        return first_variable(*e.b);
+      }
+      case ExprKind::kConditional:
+      case ExprKind::kSum: {
+        for (const Expr* c : {e.a.get(), e.b.get(), e.c.get()}) {
+          if (const Expr* v = c ? first_variable(*c) : nullptr) return v;
+        }
+        return nullptr;
+      }
+    }
+    return nullptr;
+  }
+
+  bool function_reads_variables(const Node& fn) {
+    auto it = function_reads_.find(&fn);
+    if (it != function_reads_.end()) return it->second;
+    function_reads_[&fn] = false;  // a recursive function is an error of its own
+    bool reads = fn.expr && first_variable(*fn.expr) != nullptr;
+    function_reads_[&fn] = reads;
+    return reads;
+  }
+
+  // Defect 13 of the engine: a comparison inside a called function is not a root
+  // function, so `when above(x) do` would never fire. Refused where the value is watched
+  // over time, unless the call's value cannot change (constant arguments, a body that
+  // reads no variable).
+  // `keyword` is the guard's combinator, or empty for a tell under always or hence.
+  void bool_function_in_guard(const Expr& e, const std::string& keyword, bool whole = true) {
+    if (e.kind == ExprKind::kCall) {
+      auto it = called_.find(&e);
+      if (it != called_.end()) {
+        const Node& fn = *it->second->node;
+        auto t = function_types_.find(&fn);
+        bool is_bool =
+            t != function_types_.end() && t->second && t->second->kind == TypeKind::kBool;
+        if (is_bool && first_variable(e) != nullptr) {
+          std::string example = inlined_call(e, fn);
+          if (!example.empty() && whole && !keyword.empty()) {
+            const char* tail = keyword == "if" || keyword == "unless" ? " then ..."
+                               : keyword == "watching"                ? ""
+                                                                      : " do ...";
+            example = fmt::format("{} {}{}", keyword, example, tail);
+          }
+          diags_.error(
+              e.range,
+              fmt::format("not supported yet: a comparison inside function '{}' used in {} "
+                          "(a comparison in a function is not watched for crossings); write "
+                          "the comparison in the {} itself{}",
+                          fn.name,
+                          keyword.empty() ? std::string("a constraint that holds over time")
+                                          : fmt::format("the condition of '{}'", keyword),
+                          keyword.empty() ? "constraint" : "condition",
+                          example.empty() ? std::string() : fmt::format(", e.g. '{}'", example)));
+          return;
+        }
+      }
+    }
+    auto sub = [&](const Expr* c) {
+      if (c) bool_function_in_guard(*c, keyword, false);
+    };
+    sub(e.a.get());
+    sub(e.b.get());
+    sub(e.c.get());
+    for (const auto& a : e.args) sub(a.value.get());
+  }
+
+  // The text of one line of source between two positions, or empty.
+  std::string source_text(const SourceRange& r) const {
+    if (!r.valid() || r.begin.line != r.end.line) return {};
+    std::string_view line = diags_.sources().line_text(r.file, r.begin.line);
+    size_t b = static_cast<size_t>(r.begin.column - 1);
+    size_t e = static_cast<size_t>(r.end.column - 1);
+    if (b > e || e > line.size()) return {};
+    return std::string(line.substr(b, e - b));
+  }
+
+  // `above(x)` with `function above(a) = a > 1` written out: `x > 1`; empty when the
+  // function's text cannot be rewritten simply (several lines, named arguments).
+  std::string inlined_call(const Expr& call, const Node& fn) {
+    if (call.args.size() != fn.params.size()) return {};
+    std::map<std::string, std::string> arg_text;
+    for (size_t i = 0; i < fn.params.size(); ++i) {
+      if (!call.args[i].name.empty()) return {};
+      const Expr& a = *call.args[i].value;
+      std::string t = source_text(a.range);
+      if (t.empty()) return {};
+      bool simple = a.kind == ExprKind::kName || a.kind == ExprKind::kNumber ||
+                    a.kind == ExprKind::kMember || a.kind == ExprKind::kIndex ||
+                    a.kind == ExprKind::kCall || a.parenthesized;
+      arg_text[fn.params[i].name] = simple ? t : "(" + t + ")";
+    }
+    const Expr& body = *fn.expr;
+    if (!body.range.valid() || body.range.begin.line != body.range.end.line) return {};
+    std::vector<const Expr*> uses;
+    std::vector<const Expr*> stack = {&body};
+    while (!stack.empty()) {
+      const Expr* x = stack.back();
+      stack.pop_back();
+      if (x->kind == ExprKind::kName) {
+        const Symbol* s = referenced(*x);
+        if (s && s->kind == SymbolKind::kParam && arg_text.count(x->text)) uses.push_back(x);
+        continue;
+      }
+      for (const Expr* c : {x->a.get(), x->b.get(), x->c.get()}) {
+        if (c) stack.push_back(c);
+      }
+      for (const auto& a : x->args) stack.push_back(a.value.get());
+    }
+    std::sort(uses.begin(), uses.end(), [](const Expr* p, const Expr* q) {
+      return p->range.begin.column < q->range.begin.column;
+    });
+    std::string out;
+    SourcePos at = body.range.begin;
+    for (const Expr* u : uses) {
+      out += source_text({body.range.file, at, u->range.begin});
+      out += arg_text[u->text];
+      at = u->range.end;
+    }
+    out += source_text({body.range.file, at, body.range.end});
+    return out;
+  }
+
+  // ------------------------------------------------------------------ warnings
+
+  // The unconditional equations of one object (a class body, or the top level): tells
+  // under `always` reached through blocks and `always` only, so they hold at every
+  // instant and in every interval from the object's creation on.
+  void always_equations(const Node& n, bool under_always, std::vector<const Expr*>& out) {
+    switch (n.kind) {
+      case NodeKind::kBlock:
+        for (const auto& i : n.items) always_equations(*i, under_always, out);
+        break;
+      case NodeKind::kAlways:
+        always_equations(*n.body, true, out);
+        break;
+      case NodeKind::kTell:
+        if (under_always && n.expr->kind == ExprKind::kBinary &&
+            n.expr->binary_op == BinaryOp::kEq && !n.expr->double_equals) {
+          out.push_back(n.expr.get());
+        }
+        break;
+      default:
+        break;
+    }
+  }
+
+  // The unknowns an equation may determine, all of them variables declared by `owner`
+  // (the class, or the top level when null); false when it mentions anything else
+  // whose role the checker cannot see (another object's variables, arrays, discrete
+  // variables, prev, function calls). A differentiated variable counts as two unknowns,
+  // x and x', so the sets are never too small.
+  bool local_unknowns(const Expr& e, const ClassInfo* owner, std::set<std::string>& out) {
+    switch (e.kind) {
+      case ExprKind::kNumber:
+      case ExprKind::kBool:
+      case ExprKind::kString:
+        return true;
+      case ExprKind::kName: {
+        const Symbol* s = referenced(e);
+        if (s == nullptr) return false;
+        if (s->kind == SymbolKind::kParam || s->kind == SymbolKind::kLoopIndex ||
+            s->kind == SymbolKind::kTime) {
+          return true;
+        }
+        if (s->kind != SymbolKind::kVar || s->declarator == nullptr || s->declarator->array_size) {
+          return false;
+        }
+        bool local = false;
+        if (owner != nullptr) {
+          auto it = owner->members.find(s->name);
+          local = s->owner == owner && it != owner->members.end() && &it->second == s;
+        } else {
+          auto it = result_.globals.find(s->name);
+          local = it != result_.globals.end() && &it->second == s;
+        }
+        if (!local) return false;
+        out.insert(s->name);
+        if (result_.differentiated.count(s->declarator)) out.insert(s->name + "'");
+        return true;
+      }
+      case ExprKind::kDerivative:
+        return e.a->kind == ExprKind::kName && local_unknowns(*e.a, owner, out);
+      case ExprKind::kCall: {
+        if (e.a->kind != ExprKind::kName || e.a->text == "prev") return false;
+        const Symbol* s = lookup(e.a->text);
+        if (s != nullptr && s->kind != SymbolKind::kBuiltinFunction) return false;
+        if (find_builtin(e.a->text) == nullptr) return false;
+        for (const auto& a : e.args) {
+          if (!local_unknowns(*a.value, owner, out)) return false;
+        }
+        return true;
+      }
+      case ExprKind::kUnary:
+      case ExprKind::kBinary:
+      case ExprKind::kConditional:
+        for (const Expr* c : {e.a.get(), e.b.get(), e.c.get()}) {
+          if (c && !local_unknowns(*c, owner, out)) return false;
+        }
+        return true;
+      default:
+        return false;
+    }
+  }
+
+  // More unconditional equations than unknowns among them (a set of k equations that
+  // mention fewer than k unknowns, found by a maximum matching) is certain to be over-
+  // determined, whatever the rest of the model adds.
+  void overdetermined(const std::vector<const Node*>& items, const ClassInfo* owner) {
+    std::vector<const Expr*> eqs;
+    for (const Node* i : items) always_equations(*i, false, eqs);
+    std::vector<std::vector<std::string>> unknowns;
+    std::vector<const Expr*> used;
+    const ClassInfo* saved = cls_;
+    cls_ = owner;  // for lookup of builtin names
+    for (const Expr* e : eqs) {
+      std::set<std::string> u;
+      if (!local_unknowns(*e, owner, u)) continue;
+      used.push_back(e);
+      unknowns.emplace_back(u.begin(), u.end());
+    }
+    cls_ = saved;
+    const size_t n = used.size();
+    if (n < 2) return;
+    std::map<std::string, size_t> matched_to;  // unknown -> equation
+    std::vector<std::string> match_of(n);      // equation -> unknown ("" when unmatched)
+    std::function<bool(size_t, std::set<std::string>&)> augment = [&](size_t k,
+                                                                      std::set<std::string>& seen) {
+      for (const auto& u : unknowns[k]) {
+        if (!seen.insert(u).second) continue;
+        auto it = matched_to.find(u);
+        if (it == matched_to.end() || augment(it->second, seen)) {
+          matched_to[u] = k;
+          match_of[k] = u;
+          return true;
+        }
+      }
+      return false;
+    };
+    for (size_t k = 0; k < n; ++k) {
+      std::set<std::string> seen;
+      if (!augment(k, seen)) {
+        // The equations reachable from k by alternating paths share too few unknowns.
+        std::set<size_t> group = {k};
+        std::set<std::string> vars;
+        std::vector<size_t> todo = {k};
+        while (!todo.empty()) {
+          size_t q = todo.back();
+          todo.pop_back();
+          for (const auto& u : unknowns[q]) {
+            if (!vars.insert(u).second) continue;
+            auto it = matched_to.find(u);
+            if (it != matched_to.end() && group.insert(it->second).second) {
+              todo.push_back(it->second);
+            }
+          }
+        }
+        std::string names;
+        for (const auto& v : vars) names += (names.empty() ? "" : ", ") + v;
+        auto* d = diags_.warning(
+            Warning::kOverdetermined, used[k]->range,
+            fmt::format("over-determined: {} equations under 'always' hold together at every "
+                        "instant but constrain only {} unknown{}{}; one of them is redundant "
+                        "or contradicts the others",
+                        group.size(), vars.size(), vars.size() == 1 ? "" : "s",
+                        vars.empty() ? std::string() : " (" + names + ")"));
+        for (size_t g : group) {
+          if (g != k) Diagnostics::note(d, used[g]->range, "equation involved");
+        }
+        return;  // one report per object
+      }
+    }
+  }
+
+  // An ask at the creation instant whose condition reads a variable is judged once.
+  bool ask_at_creation(const Node& n, const char* what) {
+    if (!place_.at_creation) return false;
+    const Expr* v = first_variable(*n.expr);
+    if (v == nullptr) return false;
+    std::string name = source_text(v->range);
+    std::string reads = name.empty() ? std::string("a variable") : fmt::format("'{}'", name);
+    diags_.warning(
+        Warning::kAskAtCreation, {n.range.file, n.range.begin, n.expr->range.end},
+        fmt::format("this '{}' is judged only once, {} (at t = 0 for the objects of "
+                    "the model), although its condition reads {}; write 'always {}' "
+                    "to test it at every instant, or 'when' to act when the "
+                    "condition becomes true",
+                    what, cls_ != nullptr ? "when its object is created" : "when the model starts",
+                    reads, what));
+    return true;
+  }
+
+  // The variables an expression mentions outside prev() and derivatives, with a key that
+  // tells two mentions of the same variable apart from others (`b.v`, `v[2]`).
+  void mentions(const Expr& e, std::vector<std::pair<std::string, const Expr*>>& out,
+                std::set<std::string>& in_prev, bool under_prev) {
+    switch (e.kind) {
+      case ExprKind::kName:
+      case ExprKind::kMember:
+      case ExprKind::kIndex: {
+        const Symbol* s = referenced(e);
+        if (s && (s->kind == SymbolKind::kVar || s->kind == SymbolKind::kDiscrete)) {
+          std::string key = source_text(e.range);
+          key.erase(
+              std::remove_if(key.begin(), key.end(), [](char c) { return c == ' ' || c == '\t'; }),
+              key.end());
+          if (!key.empty()) {
+            if (under_prev) {
+              in_prev.insert(key);
+            } else {
+              out.emplace_back(key, &e);
+            }
+          }
+        }
+        if (e.kind == ExprKind::kIndex) mentions(*e.b, out, in_prev, under_prev);
+        return;
+      }
+      case ExprKind::kDerivative:
+        return;
+      case ExprKind::kCall:
+        if (e.a->kind == ExprKind::kName && e.a->text == "prev") {
+          for (const auto& a : e.args) mentions(*a.value, out, in_prev, true);
+          return;
+        }
+        for (const auto& a : e.args) mentions(*a.value, out, in_prev, under_prev);
+        return;
+      default:
+        for (const Expr* c : {e.a.get(), e.b.get(), e.c.get()}) {
+          if (c) mentions(*c, out, in_prev, under_prev);
+        }
+    }
+  }
+
+  // `v = -0.7 * v` at an instant solves for the new v on both sides (v = 0); a reset
+  // means `v = -0.7 * prev(v)`.
+  void reset_without_prev(const Expr& e) {
+    if (e.kind != ExprKind::kBinary || e.binary_op != BinaryOp::kEq || e.double_equals) return;
+    std::vector<std::pair<std::string, const Expr*>> left, right;
+    std::set<std::string> in_prev;
+    mentions(*e.a, left, in_prev, false);
+    mentions(*e.b, right, in_prev, false);
+    for (const auto& [key, at] : left) {
+      if (in_prev.count(key)) continue;
+      std::vector<const Expr*> same;
+      for (const auto& [k2, x] : right) {
+        if (k2 == key) same.push_back(x);
+      }
+      if (same.empty()) continue;
+      std::string suggestion;
+      if (e.a.get() == at && e.b->range.begin.line == e.b->range.end.line) {
+        std::sort(same.begin(), same.end(), [](const Expr* p, const Expr* q) {
+          return p->range.begin.column < q->range.begin.column;
+        });
+        std::string rhs;
+        SourcePos pos = e.b->range.begin;
+        for (const Expr* x : same) {
+          rhs += source_text({e.b->range.file, pos, x->range.begin});
+          rhs += "prev(" + source_text(x->range) + ")";
+          pos = x->range.end;
+        }
+        rhs += source_text({e.b->range.file, pos, e.b->range.end});
+        suggestion = fmt::format("{} = {}", source_text(at->range), rhs);
+      }
+      diags_.warning(
+          Warning::kResetWithoutPrev, e.range,
+          fmt::format("'{}' is on both sides of this equation at an instant, and both mean its "
+                      "new value (so it is solved for, not reset from the value before); {}",
+                      key,
+                      suggestion.empty()
+                          ? fmt::format("write prev({}) for the value before the instant", key)
+                          : fmt::format("did you mean {}?", suggestion)));
+      return;
     }
   }
 
@@ -982,9 +1470,13 @@ class Checker {
         return {Type::error(), false};
       }
       std::string hint = closest_name(e.text, visible_names());
-      diags_.error(e.range, hint.empty() ? fmt::format("unknown name '{}'", e.text)
-                                         : fmt::format("unknown name '{}'; did you mean '{}'?",
-                                                       e.text, hint));
+      std::string keyword = hint.empty() ? closest_keyword(e.text) : std::string();
+      diags_.error(
+          e.range,
+          !hint.empty() ? fmt::format("unknown name '{}'; did you mean '{}'?", e.text, hint)
+          : !keyword.empty()
+              ? fmt::format("unknown name '{}'; did you mean the keyword '{}'?", e.text, keyword)
+              : fmt::format("unknown name '{}'", e.text));
       return {Type::error(), true};
     }
     return symbol_value(*s, e);
@@ -1352,10 +1844,13 @@ class Checker {
         std::vector<std::string> fns;
         for (const auto& name : visible_names()) fns.push_back(name);
         std::string hint = closest_name(n, fns);
-        diags_.error(callee.range,
-                     hint.empty()
-                         ? fmt::format("unknown function '{}'", n)
-                         : fmt::format("unknown function '{}'; did you mean '{}'?", n, hint));
+        std::string keyword = hint.empty() ? closest_keyword(n) : std::string();
+        diags_.error(
+            callee.range,
+            !hint.empty() ? fmt::format("unknown function '{}'; did you mean '{}'?", n, hint)
+            : !keyword.empty()
+                ? fmt::format("unknown function '{}'; did you mean the keyword '{}'?", n, keyword)
+                : fmt::format("unknown function '{}'", n));
         for (const auto& a : e.args) expr(*a.value);
         return {Type::error(), true};
       }
@@ -1407,6 +1902,7 @@ class Checker {
       }
       case SymbolKind::kFunction:
       case SymbolKind::kNativeFunction: {
+        if (!s.native && s.node != nullptr) called_[&e] = &s;
         auto sig = s.native ? signature_of_native(*s.native) : signature_of_params(s.node->params);
         check_args(sig, e.args, e.range, fmt::format("function '{}'", s.name), s.range, true);
         Type t = s.native ? Type::of(s.native->result)
@@ -1453,11 +1949,14 @@ class Checker {
       {"time", Symbol{SymbolKind::kTime, "time", {}, Type::of(TypeKind::kReal)}},
   };
   const ClassInfo* cls_ = nullptr;
+  Place place_;
   const Expr* tell_root_ = nullptr;  // the expression of the tell being checked
   std::vector<const SymbolTable*> scopes_;
   std::unordered_map<const Param*, Type> param_types_;
   std::unordered_map<const Expr*, const Symbol*> resolved_;
   std::unordered_map<const Node*, std::optional<Type>> function_types_;
+  std::unordered_map<const Expr*, const Symbol*> called_;  // calls of user functions
+  std::unordered_map<const Node*, bool> function_reads_;   // body reads a variable
 };
 
 }  // namespace

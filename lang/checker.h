@@ -83,5 +83,7 @@ CheckResult check(const Compilation& comp, const NativeDecls& natives, Diagnosti
 
 /// The closest candidate to `name` within an edit distance that scales with its length.
 std::string closest_name(const std::string& name, const std::vector<std::string>& candidates);
+/// The agent or declaration keyword closest to `name` (`alwyas` -> `always`), or empty.
+std::string closest_keyword(const std::string& name);
 
 }  // namespace hcc::lang

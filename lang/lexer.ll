@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -118,6 +119,38 @@ std::string unescape(hcc::lang::ParseContext* ctx, const char* text, size_t len,
   return s;
 }
 
+// `// hcc-allow: name, name` (the comment's whole text): silences those warnings on the
+// comment's line, or on the next line when the comment is alone on its line. A comment
+// that only mentions hcc-allow further on is just a comment.
+void allow_comment(hcc::lang::ParseContext* ctx, const char* text, size_t len,
+                   const SourceRange& r) {
+  static constexpr std::string_view kTag = "hcc-allow:";
+  std::string_view c(text, len);
+  c.remove_prefix(2);  // the "//"
+  while (!c.empty() && (c.front() == ' ' || c.front() == '\t')) c.remove_prefix(1);
+  if (c.substr(0, kTag.size()) != kTag) return;
+  std::string_view rest = c.substr(kTag.size());
+  std::string_view before = ctx->sources.line_text(r.file, r.begin.line)
+                                .substr(0, static_cast<size_t>(r.begin.column - 1));
+  bool alone = before.find_first_not_of(" \t\r\f\v") == std::string_view::npos;
+  int line = alone ? r.begin.line + 1 : r.begin.line;
+  auto separator = [](char ch) { return ch == ' ' || ch == '\t' || ch == ','; };
+  size_t i = 0;
+  while (i < rest.size()) {
+    while (i < rest.size() && separator(rest[i])) ++i;
+    size_t b = i;
+    while (i < rest.size() && !separator(rest[i])) ++i;
+    if (i == b) break;
+    std::string_view name = rest.substr(b, i - b);
+    if (auto w = hcc::lang::warning_by_name(name)) {
+      ctx->diags.allow(r.file, line, *w);
+    } else {
+      ctx->diags.warning(r, fmt::format("unknown warning '{}' in hcc-allow (the warnings are {})",
+                                        name, hcc::lang::warning_names()));
+    }
+  }
+}
+
 }  // namespace
 %}
 
@@ -140,7 +173,8 @@ IDENT   [A-Za-z_][A-Za-z0-9_]*
 
 [ \t\r\f\v]+        { advance(CTX, yytext, yyleng); }
 \n                  { advance(CTX, yytext, yyleng); }
-"//"[^\n]*          { advance(CTX, yytext, yyleng); }
+"//"[^\n]*          { auto r = advance(CTX, yytext, yyleng);
+                      allow_comment(CTX, yytext, static_cast<size_t>(yyleng), r); }
 "/*"                { comment_start_pos = advance(CTX, yytext, yyleng).begin; BEGIN(COMMENT); }
 <COMMENT>"*/"       { advance(CTX, yytext, yyleng); BEGIN(INITIAL); }
 <COMMENT>[^*\n]+    { advance(CTX, yytext, yyleng); }
@@ -194,6 +228,11 @@ IDENT   [A-Za-z_][A-Za-z0-9_]*
 {DIGITS}{EXP}       { auto r = advance(CTX, yytext, yyleng); return number(CTX, yytext, r, false); }
 {DIGITS}"."/[^.]    { auto r = advance(CTX, yytext, yyleng); return number(CTX, yytext, r, false); }
 {DIGITS}            { auto r = advance(CTX, yytext, yyleng); return number(CTX, yytext, r, true); }
+"."{DIGITS}{EXP}?   { auto r = advance(CTX, yytext, yyleng);
+                      CTX->diags.error(CTX->range(r.begin, {r.begin.line, r.begin.column + 1}),
+                                       fmt::format("a number cannot start with '.': write 0{}",
+                                                   yytext));
+                      return number(CTX, yytext, r, false); }
 {DIGITS}[A-Za-z_][A-Za-z0-9_]* {
                       auto r = advance(CTX, yytext, yyleng);
                       CTX->diags.error(r, fmt::format("malformed number '{}'", yytext));
@@ -274,6 +313,85 @@ void scanner_destroy(void* scanner, void* buffer) {
 
 }  // namespace hcc::lang
 
+namespace {
+
+// Records what the hints of a syntax error need (ParseContext::statement_word, runs).
+void note_token(hcc::lang::ParseContext& ctx, const Parser::symbol_type& t) {
+  using K = Parser::symbol_kind;
+  const auto k = t.kind();
+  const int size = static_cast<int>(ctx.open_brackets.size());
+  const bool opener = k == K::S_LPAREN || k == K::S_LBRACK || k == K::S_LBRACE;
+  const bool closer = k == K::S_RPAREN || k == K::S_RBRACK || k == K::S_RBRACE;
+  const int depth = opener ? size - 1 : size;
+
+  auto& word = ctx.statement_word;
+  if (word && word->last_chance) word.reset();
+  if (word && !word->seen_next) {
+    word->seen_next = true;
+    word->next_paren = k == K::S_LPAREN;
+    word->next_continues =
+        k == K::S_EQ || k == K::S_EQEQ || k == K::S_NE || k == K::S_LT || k == K::S_LE ||
+        k == K::S_GT || k == K::S_GE || k == K::S_PLUS || k == K::S_MINUS || k == K::S_STAR ||
+        k == K::S_SLASH || k == K::S_CARET || k == K::S_ANDAND || k == K::S_OROR ||
+        k == K::S_QUESTION || k == K::S_COLON || k == K::S_DOT || k == K::S_LBRACK ||
+        k == K::S_PRIME || k == K::S_COMMA || k == K::S_SEMI || k == K::S_RPAREN ||
+        k == K::S_RBRACK || k == K::S_RBRACE || k == K::S_DOTDOT || k == K::S_YYEOF;
+  }
+  if (word && depth <= word->depth &&
+      (k == K::S_SEMI || k == K::S_COMMA || k == K::S_LBRACE || k == K::S_RBRACE)) {
+    word->last_chance = true;
+  }
+  if (k == K::S_IDENT && ctx.at_statement_start) {
+    word = hcc::lang::ParseContext::Word{};
+    word->text = t.value.as<std::string>();
+    word->range = t.location;
+    word->depth = depth;
+  }
+  ctx.at_statement_start = k == K::S_SEMI || k == K::S_COMMA || k == K::S_LBRACE ||
+                           k == K::S_RBRACE || k == K::S_THEN || k == K::S_ELSE ||
+                           k == K::S_DO || k == K::S_ALWAYS || k == K::S_HENCE || k == K::S_IN;
+
+  auto& runs = ctx.runs;
+  if (opener || closer) {
+    runs.resize(static_cast<size_t>(size) + 1);
+    if (opener) runs.back() = hcc::lang::ParseContext::Run{t.location.end, {}, {}, {}, {}};
+    return;
+  }
+  runs.resize(static_cast<size_t>(size) + 1);
+  auto& run = runs.back();
+  switch (k) {
+    case K::S_IDENT:
+    case K::S_NUMBER:
+    case K::S_STRING:
+    case K::S_TRUE:
+    case K::S_FALSE:
+    case K::S_SUM:
+    case K::S_PLUS:
+    case K::S_MINUS:
+    case K::S_STAR:
+    case K::S_SLASH:
+    case K::S_CARET:
+    case K::S_PRIME:
+    case K::S_DOT:
+      break;  // an operand goes on
+    case K::S_LT:
+    case K::S_LE:
+    case K::S_GT:
+    case K::S_GE:
+      run.previous_comparison = run.comparison;
+      run.previous_comparison_left = run.comparison_left;
+      run.comparison = t.location;
+      run.comparison_left = run.start;
+      break;
+    default:
+      run = hcc::lang::ParseContext::Run{t.location.end, {}, {}, {}, {}};
+  }
+}
+
+}  // namespace
+
 Parser::symbol_type hcc_lang_next_token(hcc::lang::ParseContext& ctx) {
-  return hcc_lang_lex(static_cast<yyscan_t>(ctx.scanner));
+  Parser::symbol_type t = hcc_lang_lex(static_cast<yyscan_t>(ctx.scanner));
+  note_token(ctx, t);
+  return t;
 }

@@ -1,6 +1,7 @@
 // State shared by the generated scanner and parser of one file (internal to lang/).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,30 @@ struct ParseContext {
   std::vector<Open> open_brackets;  // for "`)` expected (to close `(` at line 3)"
   bool fatal = false;               // stop: nesting too deep or unterminated comment
   bool depth_reported = false;
+
+  // What the scanner saw, for the hints of a syntax error (lang/ast_builder.cc,
+  // syntax_hint). `depth` is the bracket depth outside the token.
+  struct Word {
+    std::string text;
+    SourceRange range;
+    int depth = 0;
+    bool last_chance = false;     // a boundary followed it: an error at this token may use it
+    bool seen_next = false;       // the next token has been scanned:
+    bool next_continues = false;  // it continues an expression (`war = 1`, `f.x`, `g(`)
+    bool next_paren = false;      // it is `(` (`wehn (x > 1) do`: a call, or a keyword?)
+  };
+  /// An identifier where a statement starts (`alwyas x' = 1`): a keyword misspelt?
+  std::optional<Word> statement_word;
+  bool at_statement_start = true;  // the last token may be followed by a statement
+  /// Per bracket depth: where the current operand run began and the comparisons in it, so
+  /// that `0 < x < 1` can be told apart from other errors at the second `<`.
+  struct Run {
+    SourcePos start;
+    std::optional<SourceRange> comparison, previous_comparison;
+    SourcePos comparison_left;           // where the left operand of `comparison` begins
+    SourcePos previous_comparison_left;  // the same for `previous_comparison`
+  };
+  std::vector<Run> runs = {Run{}};
 
   ParseContext(const SourceManager& s, Diagnostics& d, int f) : sources(s), diags(d), file(f) {
     program.file = f;

@@ -325,8 +325,26 @@ void BisonParser::report_syntax_error(const context& yyctx) const {
   }
   auto lookahead = yyctx.token();
   std::string got = build::token_display(symbol_name(lookahead));
-  ctx.diags.error(yyctx.location(),
-                  build::syntax_message(ctx, got, lookahead == symbol_kind::S_YYEOF, names));
+  std::string message = build::syntax_message(ctx, got, lookahead == symbol_kind::S_YYEOF, names);
+  std::string ident;
+  if (lookahead == symbol_kind::S_IDENT) ident = yyctx.lookahead().value.as<std::string>();
+  bool comparison = lookahead == symbol_kind::S_LT || lookahead == symbol_kind::S_LE ||
+                    lookahead == symbol_kind::S_GT || lookahead == symbol_kind::S_GE;
+  if (auto hint = build::syntax_hint(ctx, lookahead == symbol_kind::S_IDENT ? &ident : nullptr,
+                                     yyctx.location(), comparison,
+                                     lookahead == symbol_kind::S_THEN ||
+                                         lookahead == symbol_kind::S_DO,
+                                     names)) {
+    // The hint replaces the message; the parser's own view stays as a note where it
+    // stopped, in case the guess is wrong.
+    auto* d = ctx.diags.error(hint->range, hint->message);
+    if (hint->range.begin.line != yyctx.location().begin.line ||
+        hint->range.begin.column != yyctx.location().begin.column) {
+      Diagnostics::note(d, yyctx.location(), message);
+    }
+    return;
+  }
+  ctx.diags.error(yyctx.location(), message);
 }
 
 }  // namespace hcc::lang::yy
