@@ -440,8 +440,8 @@ std::optional<SyntaxHint> syntax_hint(const ParseContext& ctx, const std::string
     }
   }
   // The statement began with a misspelt keyword (`alwyas x' = 1`, `wiat 1 do A`). Class
-  // names start with a capital by convention, so only a lower-case word (or a keyword in
-  // the wrong case) is taken for a keyword.
+  // names start with a capital by convention, so only a lower-case word is taken for a
+  // keyword (`Var v(1 +);` may well declare an object of class Var).
   // A word followed by an operator began an expression (`war = 1 +;` is not `var`), and
   // one followed by `(` a call, unless the error is at the `then` or `do` a misspelt
   // `unless (c) then` or `when (c) do` would have.
@@ -450,12 +450,7 @@ std::optional<SyntaxHint> syntax_hint(const ParseContext& ctx, const std::string
     const auto& w = *ctx.statement_word;
     std::string k = closest_keyword(w.text);
     bool lower = !w.text.empty() && std::islower(static_cast<unsigned char>(w.text[0]));
-    bool same_but_case = !k.empty() && k.size() == w.text.size() &&
-                         std::equal(k.begin(), k.end(), w.text.begin(), [](char a, char b) {
-                           return std::tolower(static_cast<unsigned char>(a)) ==
-                                  std::tolower(static_cast<unsigned char>(b));
-                         });
-    if (!k.empty() && (lower || same_but_case)) return SyntaxHint{w.range, keyword_hint(w.text, k)};
+    if (!k.empty() && lower) return SyntaxHint{w.range, keyword_hint(w.text, k)};
   }
   return std::nullopt;
 }

@@ -154,5 +154,84 @@ TEST(Checker, BuiltinNamesCannotBeRedeclared) {
                                      "redeclared"));
 }
 
+std::vector<std::string> warnings_of(const testing::Checked& c) {
+  std::vector<std::string> v;
+  for (const auto& d : c.diags->all()) {
+    if (d.severity == Severity::kWarning) v.push_back(d.message);
+  }
+  return v;
+}
+
+TEST(CheckerWarnings, AskAtCreationOnlyWhenTheGuardReadsAVariable) {
+  // Inside a method, under always, in a when body or with a parameter guard: no warning.
+  auto quiet = check_text(
+      "class C(p = 1) { var x; always x' = 1,\n"
+      "  if p > 0 then x = 0,\n"
+      "  always if x > 1 then print(1),\n"
+      "  when x > 2 do { if x > 2 then print(2) },\n"
+      "  hence if x > 3 then print(3);\n"
+      "  method M() { if x > 1 then print(4) } }\n"
+      "C c;");
+  EXPECT_TRUE(quiet.errors().empty()) << quiet.rendered();
+  EXPECT_TRUE(warnings_of(quiet).empty()) << quiet.rendered();
+  // A nested ask is not warned about twice; time and prev count as variables.
+  auto loud =
+      check_text("var x; if time > 1 then { if x > 1 then x = 2 }, if prev(x) > 0 then x = 1");
+  EXPECT_THAT(warnings_of(loud),
+              ElementsAre(HasSubstr("reads 'time'"), HasSubstr("reads 'prev(x)'")));
+}
+
+TEST(CheckerWarnings, ResetWithoutPrevNeedsTheSameVariableOnBothSides) {
+  auto quiet = check_text(
+      "var y, v, w, u;\n"
+      "always { y' = v, v' = -1 },\n"
+      "when y = 0 do { v' = -v, w = -0.5 * prev(w), u = -0.5 * w },\n"
+      "always u = 0.5 * u + 1");
+  EXPECT_TRUE(warnings_of(quiet).empty()) << quiet.rendered();
+  auto loud = check_text("var x; var a[2]; wait 1 do { x = 2 * x, a[1] = a[1] + a[0] }");
+  EXPECT_THAT(warnings_of(loud), ElementsAre(HasSubstr("did you mean x = 2 * prev(x)?"),
+                                             HasSubstr("did you mean a[1] = prev(a[1]) + a[0]?")));
+}
+
+TEST(CheckerWarnings, OverdeterminedOnlyWhenCertain) {
+  // Equations over another object's variable, under an ask, or fewer than the unknowns.
+  auto quiet = check_text(
+      "class A { var x; always x = 1 }\n"
+      "class B { var y, z; A a; always { y = a.x, y = 2 }, always if y > 0 then z = 1, "
+      "always z = y }\n"
+      "B b;");
+  EXPECT_TRUE(warnings_of(quiet).empty()) << quiet.rendered();
+  // A state counts as two unknowns (x and x'): x' = 1 with x = 2 is not flagged.
+  auto state = check_text("var x; always { x' = 1, x = 2 }");
+  EXPECT_TRUE(warnings_of(state).empty()) << state.rendered();
+  auto loud = check_text("var x, y; always { x + y = 1, x - y = 0, sin(x) = y }");
+  EXPECT_THAT(warnings_of(loud), ElementsAre(HasSubstr("3 equations under 'always'")));
+}
+
+TEST(CheckerWarnings, BoolFunctionsOfVariablesInWatchedGuards) {
+  auto ok = check_text(
+      "function above(a) = a > 1; function twice(a) = 2 * a;\n"
+      "var x; always x' = 1,\n"
+      "when above(3) do print(1),\n"
+      "when twice(x) > 1 do print(2),\n"
+      "wait 1 do if above(x) then print(3)");
+  EXPECT_TRUE(ok.errors().empty()) << ok.rendered();
+  auto bad = check_text(
+      "class C { var x; always x' = 1; function big() = x > 1; }\n"
+      "function above(a) = a > 1;\n"
+      "C c; var bool b;\n"
+      "when c.big() do print(1),\n"
+      "always b = !above(time)");
+  EXPECT_THAT(bad.errors(),
+              ElementsAre(HasSubstr("function 'big' used in the condition of 'when'"),
+                          HasSubstr("function 'above' used in a constraint that holds over time")));
+}
+
+TEST(CheckerWarnings, ClosestKeyword) {
+  EXPECT_EQ(closest_keyword("alwyas"), "always");
+  EXPECT_EQ(closest_keyword("discrte"), "discrete");
+  EXPECT_EQ(closest_keyword("Ball"), "");
+}
+
 }  // namespace
 }  // namespace hcc::lang

@@ -30,6 +30,33 @@ TEST(Diagnostics, TabsKeepTheCaretAligned) {
   EXPECT_EQ(diags.render(*d), "t.hcc:1:6: error: m\n  \tx = y\n  \t    ^\n");
 }
 
+TEST(Diagnostics, NamedWarningsSayTheirNameAndCanBeSilenced) {
+  SourceManager sources;
+  int f = sources.add("t.hcc", "a\nb\nc\n");
+  Diagnostics diags(sources);
+  auto* d = diags.warning(Warning::kResetWithoutPrev, {f, {1, 1}, {1, 2}}, "m");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->message, "m [-Wreset-without-prev]");
+  EXPECT_EQ(d->severity, Severity::kWarning);
+  diags.allow(f, 2, Warning::kResetWithoutPrev);
+  EXPECT_EQ(diags.warning(Warning::kResetWithoutPrev, {f, {2, 1}, {2, 2}}, "m"), nullptr);
+  EXPECT_NE(diags.warning(Warning::kOverdetermined, {f, {2, 1}, {2, 2}}, "m"), nullptr);
+  EXPECT_NE(diags.warning(Warning::kResetWithoutPrev, {f, {3, 1}, {3, 2}}, "m"), nullptr);
+  diags.disable(Warning::kOverdetermined);
+  EXPECT_EQ(diags.warning(Warning::kOverdetermined, {f, {3, 1}, {3, 2}}, "m"), nullptr);
+  EXPECT_FALSE(diags.has_errors());
+}
+
+TEST(Diagnostics, WarningNamesRoundTrip) {
+  for (Warning w :
+       {Warning::kAskAtCreation, Warning::kResetWithoutPrev, Warning::kOverdetermined}) {
+    EXPECT_EQ(warning_by_name(warning_name(w)), w);
+    EXPECT_NE(warning_names().find(warning_name(w)), std::string::npos);
+  }
+  EXPECT_FALSE(warning_by_name("no-overdetermined").has_value());
+  EXPECT_FALSE(warning_by_name("").has_value());
+}
+
 TEST(Diagnostics, CapsTheNumberOfErrorsAndSaysSo) {
   SourceManager sources;
   int f = sources.add("t.hcc", "x\n");

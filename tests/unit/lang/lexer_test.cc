@@ -22,6 +22,24 @@ TEST(Lexer, UnterminatedCommentPointsAtItsStart) {
   EXPECT_EQ(d[0].range.begin.column, 3);
 }
 
+TEST(Lexer, LeadingDotNumberIsAnErrorAtTheDot) {
+  auto e = lex_errors("var x = .5e2;");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].message, "a number cannot start with '.': write 0.5e2");
+  EXPECT_EQ(e[0].range.begin.column, 9);
+  EXPECT_EQ(e[0].range.end.column, 10);
+  EXPECT_TRUE(lex_errors("var a[3]; var y = a[0]; forall i in 0..2 do a[i] = 1.5;").empty());
+}
+
+TEST(Lexer, HccAllowNeedsToOpenTheCommentAndKnownNames) {
+  // A comment that mentions the tag later is just a comment; an unknown name is warned.
+  EXPECT_TRUE(lex_errors("// see hcc-allow: nothing here\nvar x;").empty());
+  auto e = lex_errors("var x; // hcc-allow: overdetermined, no-such-warning\n");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].severity, Severity::kWarning);
+  EXPECT_NE(e[0].message.find("unknown warning 'no-such-warning'"), std::string::npos);
+}
+
 TEST(Lexer, UnterminatedString) {
   auto d = lex_errors("print(\"abc)\n");
   ASSERT_GE(d.size(), 1u);

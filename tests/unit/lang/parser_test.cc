@@ -135,5 +135,44 @@ TEST(Parser, EmptyAndCommentOnlyFilesAreValid) {
   EXPECT_EQ(errors, 0);
 }
 
+std::vector<Diagnostic> parse_diags(const std::string& text) {
+  SourceManager sources;
+  Diagnostics diags(sources, 50);
+  int id = sources.add("t.hcc", text);
+  parse(sources, id, diags);
+  return {diags.all().begin(), diags.all().end()};
+}
+
+TEST(ParserHints, MisspeltKeywordsAtTheWordWithTheParsersViewAsANote) {
+  auto d = parse_diags("var x;\nwehn x > 1 do x = 2;");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].message, "unknown name 'wehn'; did you mean the keyword 'when'?");
+  EXPECT_EQ(d[0].range.begin.line, 2);
+  EXPECT_EQ(d[0].range.begin.column, 1);
+  ASSERT_EQ(d[0].notes.size(), 1u);
+  EXPECT_NE(d[0].notes[0].message.find("unexpected '>'"), std::string::npos);
+  // A word that starts an expression, or a capitalised (class) name, gets no keyword.
+  auto e = parse_diags("var war; war = 1 +;");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].message.find("keyword"), std::string::npos) << e[0].message;
+  auto f = parse_diags("class Var { } Var v(1 +);");
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_EQ(f[0].message.find("keyword"), std::string::npos) << f[0].message;
+  // The lookahead itself misspelt where a keyword is expected.
+  auto g = parse_diags("var x; if x > 0 thne x = 1;");
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_EQ(g[0].message, "unknown name 'thne'; did you mean the keyword 'then'?");
+}
+
+TEST(ParserHints, ChainedComparisons) {
+  auto d = parse_diags("var x; var bool b; b = f(x) <= x < (1 + 2);");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].message, "chained comparison: write f(x) <= x && x < (1 + 2)");
+  // Not chained: separated by && or inside different brackets.
+  auto e = parse_diags("var x; var bool b; b = 0 < x && (x < 1) < 2 + ;");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].message.find("chained"), std::string::npos) << e[0].message;
+}
+
 }  // namespace
 }  // namespace hcc::lang
