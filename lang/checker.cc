@@ -91,6 +91,11 @@ std::string closest_keyword(const std::string& name) {
 
 namespace {
 
+/// The most equations of one object the over-determination warning looks at: its
+/// matching recurses along augmenting paths (as deep as the equations are many) and costs
+/// equations x mentions; a larger object is left to the run-time structural check.
+constexpr size_t kMaxMatchedEquations = 2000;
+
 // What an expression's check yields: its type, and whether its value can change during
 // a run (it mentions a variable, `time`, a derivative or `prev`).
 struct Val {
@@ -932,7 +937,9 @@ class Checker {
                    "this equation constrains no variable (it mentions only "
                    "parameters and constants)");
     }
-    if (place_.continuous) bool_function_in_guard(e, "");
+    // print, error and methods run at instants: their arguments are not watched.
+    bool agent_call = e.kind == ExprKind::kCall && called_.count(&e) == 0;
+    if (place_.continuous && !agent_call) bool_function_in_guard(e, "");
     if (place_.instant_body) reset_without_prev(e);
   }
 
@@ -1203,7 +1210,7 @@ class Checker {
     }
     cls_ = saved;
     const size_t n = used.size();
-    if (n < 2) return;
+    if (n < 2 || n > kMaxMatchedEquations) return;
     std::map<std::string, size_t> matched_to;  // unknown -> equation
     std::vector<std::string> match_of(n);      // equation -> unknown ("" when unmatched)
     std::function<bool(size_t, std::set<std::string>&)> augment = [&](size_t k,

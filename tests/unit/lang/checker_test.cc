@@ -214,7 +214,8 @@ TEST(CheckerWarnings, BoolFunctionsOfVariablesInWatchedGuards) {
       "var x; always x' = 1,\n"
       "when above(3) do print(1),\n"
       "when twice(x) > 1 do print(2),\n"
-      "wait 1 do if above(x) then print(3)");
+      "wait 1 do if above(x) then print(3),\n"
+      "always print(above(x))");
   EXPECT_TRUE(ok.errors().empty()) << ok.rendered();
   auto bad = check_text(
       "class C { var x; always x' = 1; function big() = x > 1; }\n"
