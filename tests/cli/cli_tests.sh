@@ -363,6 +363,31 @@ case_readme_example() {
   [ "$(head -n 1 out.txt)" = "$first" ] || fail "README's first print line is '$first'"
 }
 
+# --- -Wno-NAME on check and run: silences one warning; an unknown name is a usage error
+# that lists the names; a run error does not print the checker's warnings a second time.
+case_warning_options() {
+  cat >w.hcc <<'M'
+var x;
+always x = 1,
+always x = 2,
+if x > 0 then print("t0");
+M
+  run 64 check -Wno-nonsense w.hcc
+  err_has "unknown warning option '-Wno-nonsense'"
+  err_has "ask-at-creation, reset-without-prev, overdetermined"
+  run 64 run -Wbogus w.hcc --until 1 --out x.csv
+  run 0 check w.hcc
+  err_has "[-Wask-at-creation]"
+  err_has "[-Woverdetermined]"
+  run 0 check -Wno-overdetermined w.hcc
+  err_has "[-Wask-at-creation]"
+  grep -qF "overdetermined]" err.txt && fail "-Wno-overdetermined did not silence it"
+  run 0 check -W no-overdetermined -Wno-ask-at-creation w.hcc
+  [ -s err.txt ] && fail "warnings left after silencing both"
+  run 70 run w.hcc --until 1 --out x.csv
+  [ "$(grep -c 'warning:' err.txt)" -eq 2 ] || fail "the warnings were not printed once each"
+}
+
 if ! declare -F "case_$CASE" >/dev/null; then
   echo "unknown case '$CASE'"
   exit 2
