@@ -92,8 +92,8 @@ std::string closest_keyword(const std::string& name) {
 namespace {
 
 /// The most equations of one object the over-determination warning looks at: its
-/// matching recurses along augmenting paths (as deep as the equations are many) and costs
-/// equations x mentions; a larger object is left to the run-time structural check.
+/// matching recurses along augmenting paths (as deep as there are equations) and takes
+/// up to (equations x mentions) steps; a larger object is left to the run-time check.
 constexpr size_t kMaxMatchedEquations = 2000;
 
 // What an expression's check yields: its type, and whether its value can change during
