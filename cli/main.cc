@@ -44,13 +44,18 @@ int main(int argc, char** argv) {
   CheckOptions check;
   auto* check_cmd = app.add_subcommand("check", "Parse and check models without running them");
   check_cmd->add_option("files", check.files, "Model files (.hcc)")->required();
-  check_cmd->add_option("-I,--include", check.include_dirs, "Extra folder to search for imports");
+  check_cmd->add_option("-I,--include", check.include_dirs, "Extra folder to search for imports")
+      ->allow_extra_args(false);
   check_cmd->add_option("--max-errors", check.max_errors, "Stop after this many errors")
       ->check(whole_number())
       ->check(CLI::Range(1, kMaxErrorsLimit))
       ->default_val(20);
   check_cmd->add_flag("--dump-ast", check.dump_ast, "Print the main file's syntax tree");
   check_cmd->add_flag("-q,--quiet", check.quiet, "Print nothing for valid files");
+  check_cmd
+      ->add_option("-W", check.warnings,
+                   fmt::format("-Wno-<name> silences a warning ({})", hcc::lang::warning_names()))
+      ->allow_extra_args(false);
 
   RunOptions run;
   auto* run_cmd = app.add_subcommand("run", "Check and simulate a model, writing a CSV");
@@ -70,7 +75,8 @@ int main(int argc, char** argv) {
                       "Write the events log (CSV) to this file ('-' for standard output)");
   run_cmd->add_option("--record", run.record, "Record only paths matching this glob (repeatable)");
   run_cmd->add_option("--param", run.params, "Override a parameter: path=value (repeatable)");
-  run_cmd->add_option("-I,--include", run.include_dirs, "Extra folder to search for imports");
+  run_cmd->add_option("-I,--include", run.include_dirs, "Extra folder to search for imports")
+      ->allow_extra_args(false);
   run_cmd->add_option("--rtol", run.rtol, "Relative tolerance of IDA")
       ->check(decimal_number())
       ->default_val(1e-6);
@@ -97,6 +103,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, kMaxErrorsLimit))
       ->default_val(20);
   run_cmd->add_flag("--stats", run.stats, "Print solver statistics on standard error");
+  run_cmd->add_option("-W", run.warnings, "-Wno-<name> silences a warning, as for check")
+      ->allow_extra_args(false);
 
   PlotOptions plot;
   auto* plot_cmd =
