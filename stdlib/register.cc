@@ -5,9 +5,9 @@
 
 namespace hcc::stdlib {
 
-void register_all(runtime::NativeRegistry& registry) {
+void register_all(runtime::NativeRegistry& registry, const StdlibOptions& options) {
   register_math_functions(registry);
-  register_terrain_classes(registry);
+  register_terrain_classes(registry, options.allow_files);
 }
 
 }  // namespace hcc::stdlib

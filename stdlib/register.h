@@ -5,6 +5,12 @@
 
 namespace hcc::stdlib {
 
-void register_all(runtime::NativeRegistry& registry);
+struct StdlibOptions {
+  /// False refuses natives that read files (DemTerrain), with a run error: for callers
+  /// whose model text is untrusted and must not reach the disk (the fuzzer).
+  bool allow_files = true;
+};
+
+void register_all(runtime::NativeRegistry& registry, const StdlibOptions& options = {});
 
 }  // namespace hcc::stdlib

@@ -148,6 +148,13 @@ class Grid {
 /// square [0, size] x [0, size] sampled every `cell` metres; craters and rocks are placed
 /// uniformly over it and their profiles summed (formulas in docs/terrain.md).
 struct GeneratorParams {
+  /// The generated grid has at most this many nodes ((size / cell + 1)^2): 16 Mi doubles,
+  /// 128 MiB, e.g. 1 km at 0.25 m. A larger request is an error, not an allocation that
+  /// exhausts memory.
+  static constexpr double kMaxGridNodes = 16.0 * 1024 * 1024;
+  /// At most this many craters and this many rocks (each is stamped on the grid and
+  /// summed by every height query off it): far more than a site needs.
+  static constexpr int kMaxFeatures = 100000;
   uint64_t seed = 1;
   double size = 100.0;
   double cell = 0.25;

@@ -52,8 +52,17 @@ GeneratedFeatures generate_features(const GeneratorParams& p) {
   check(p.size > 0.0 && std::isfinite(p.size), fmt::format("size {} must be > 0", p.size));
   check(p.cell > 0.0 && p.cell <= p.size, fmt::format("cell {} must be in (0, size]", p.cell));
   check(std::isfinite(p.base_height), "base_height must be finite");
-  check(p.crater_count >= 0, fmt::format("crater_count {} must be >= 0", p.crater_count));
-  check(p.rock_count >= 0, fmt::format("rock_count {} must be >= 0", p.rock_count));
+  check(p.crater_count >= 0 && p.crater_count <= GeneratorParams::kMaxFeatures,
+        fmt::format("crater_count {} must be in [0, {}]", p.crater_count,
+                    GeneratorParams::kMaxFeatures));
+  check(
+      p.rock_count >= 0 && p.rock_count <= GeneratorParams::kMaxFeatures,
+      fmt::format("rock_count {} must be in [0, {}]", p.rock_count, GeneratorParams::kMaxFeatures));
+  // Checked in double before any conversion: size / cell can exceed every integer type.
+  const double side = std::floor(p.size / p.cell + 0.5) + 1.0;
+  check(side * side <= GeneratorParams::kMaxGridNodes,
+        fmt::format("size / cell = {} gives a grid of {} nodes, more than the {} allowed",
+                    p.size / p.cell, side * side, GeneratorParams::kMaxGridNodes));
   check(p.crater_radius_min > 0.0 && p.crater_radius_min <= p.crater_radius_max &&
             std::isfinite(p.crater_radius_max),
         fmt::format("crater radius range [{}, {}] must satisfy 0 < min <= max", p.crater_radius_min,

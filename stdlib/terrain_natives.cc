@@ -1,5 +1,7 @@
 #include "stdlib/terrain_natives.h"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <memory>
 
@@ -75,6 +77,16 @@ double num(const runtime::NativeArgs& a, const char* name, double def) {
   return it == a.numbers.end() ? def : it->second;
 }
 
+// A whole-number argument in [0, max] (checked before the conversion, which would be
+// undefined behaviour out of range).
+double whole(const runtime::NativeArgs& a, const char* name, double def, double max) {
+  double v = num(a, name, def);
+  if (!(v >= 0 && v <= max) || std::floor(v) != v) {
+    throw TerrainError(fmt::format("{} must be a whole number in [0, {}], not {}", name, max, v));
+  }
+  return v;
+}
+
 lang::NativeClassDecl decl(std::string name, std::vector<lang::NativeParam> params,
                            std::string doc) {
   lang::NativeClassDecl d;
@@ -105,7 +117,7 @@ lang::NativeParam real_param(const char* name) { return {name, lang::TypeKind::k
 
 }  // namespace
 
-void register_terrain_classes(runtime::NativeRegistry& r) {
+void register_terrain_classes(runtime::NativeRegistry& r, bool allow_files) {
   r.add_class(cls(decl("FlatTerrain", {real_param("z0")}, "the plane z = z0"),
                   [](const runtime::NativeArgs& a) { return Terrain::flat(num(a, "z0", 0.0)); }));
   r.add_class(cls(
@@ -124,7 +136,8 @@ void register_terrain_classes(runtime::NativeRegistry& r) {
           }));
   r.add_class(cls(decl("DemTerrain", {{"file", lang::TypeKind::kString, false}},
                        "a DEM file read through GDAL"),
-                  [](const runtime::NativeArgs& a) {
+                  [allow_files](const runtime::NativeArgs& a) {
+                    if (!allow_files) throw TerrainError("DemTerrain: reading files is disabled");
                     auto it = a.strings.find("file");
                     if (it == a.strings.end())
                       throw TerrainError("DemTerrain needs file = \"...\"");
@@ -136,14 +149,14 @@ void register_terrain_classes(runtime::NativeRegistry& r) {
                        "seeded craters and rocks"),
                   [](const runtime::NativeArgs& a) {
                     GeneratorParams p;
-                    double seed = num(a, "seed", 1.0);
-                    if (seed < 0 || std::floor(seed) != seed)
-                      throw TerrainError("seed must be a whole number >= 0");
-                    p.seed = static_cast<uint64_t>(seed);
+                    // Seeds up to 2^53: every whole number a double holds exactly.
+                    p.seed = static_cast<uint64_t>(whole(a, "seed", 1.0, 0x1.0p53));
                     p.size = num(a, "size", p.size);
                     p.cell = num(a, "cell", p.cell);
-                    p.crater_count = static_cast<int>(num(a, "craters", p.crater_count));
-                    p.rock_count = static_cast<int>(num(a, "rocks", p.rock_count));
+                    p.crater_count = static_cast<int>(
+                        whole(a, "craters", p.crater_count, GeneratorParams::kMaxFeatures));
+                    p.rock_count = static_cast<int>(
+                        whole(a, "rocks", p.rock_count, GeneratorParams::kMaxFeatures));
                     return Terrain::generate(p);
                   }));
 }

@@ -16,6 +16,7 @@
 
 namespace hcc::stdlib {
 
-void register_terrain_classes(runtime::NativeRegistry& registry);
+/// `allow_files` false makes DemTerrain a run error instead of reading its file.
+void register_terrain_classes(runtime::NativeRegistry& registry, bool allow_files = true);
 
 }  // namespace hcc::stdlib
