@@ -35,10 +35,16 @@ find_package(nlohmann_json REQUIRED)
 set(HCC_SOURCE_LIBRARY_DIR "${CMAKE_SOURCE_DIR}")
 
 if(HCC_FUZZ)
-  # The fuzz build instruments only the front end: it is what reads untrusted text.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  # The fuzz build: every layer a model's text reaches (front end, instantiation, engine,
+  # solver, natives) instrumented for coverage and checked by ASan and UBSan. No CLI, no
+  # tests: only the libFuzzer targets in tests/fuzz/.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
   add_subdirectory(lang)
+  add_subdirectory(solver)
+  add_subdirectory(runtime)
+  add_subdirectory(stdlib)
   add_subdirectory(tests/fuzz)
   return()
 endif()

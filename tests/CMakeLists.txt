@@ -2,6 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_subdirectory(conformance)
+add_subdirectory(fuzz)
+add_subdirectory(resource)
 add_subdirectory(unit/lang)
 add_subdirectory(unit/stdlib)
 add_subdirectory(unit/terrain)
