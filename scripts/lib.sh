@@ -58,6 +58,6 @@ fuzz_target() {
     echo "fuzz: $name FOUND A PROBLEM (exit $rc); the input is in $dir/artifacts/, the log $log" >&2
     return "$rc"
   fi
-  tail -n 12 "$log"
+  grep -E '^(Done|stat::)' "$log" || true
   echo "fuzz: $name: no crash, hang or sanitizer report in $seconds s"
 }
