@@ -112,6 +112,9 @@ std::string where(const lang::SourceRange& r) {
 
 // Notes after a run error: enough to locate it, not a listing of the whole model.
 constexpr size_t kMaxNotes = 8;
+// Method calls at one instant: a fleet of a hundred rovers takes a few hundred; past this a
+// method calls itself without letting time pass (`method go() { go() }`).
+constexpr long kMaxCallsPerInstant = 100000;
 // Rounds to settle the plain bools, and the watchers, at the start of an interval.
 constexpr int kMaxSettleRounds = 20;
 // The search over the defaults of one instant (point_phase) stops after this many attempts:
@@ -730,11 +733,25 @@ struct Engine::Impl {
     if (m.kind != Ref::kMethod) {
       throw RunError(e.a->range, "only a method can be called as an agent");
     }
+    if (++calls_this_instant > kMaxCallsPerInstant) {
+      RunError err(e.range, fmt::format("at t = {}: more than {} method calls at one instant (a "
+                                        "method that calls itself without a wait in between?)",
+                                        t, kMaxCallsPerInstant));
+      err.notes = call_notes(call.env.get());
+      throw err;
+    }
     const Node& method = *m.binding->node;
     auto env = std::make_shared<Env>();
     env->self = m.object;
-    env->call_site = e.range;
-    env->caller = call.env;
+    env->call_sites.push_back(e.range);
+    for (const Env* c0 = call.env.get(); c0 != nullptr; c0 = c0->parent.get()) {
+      if (c0->call_sites.empty()) continue;
+      for (const auto& r : c0->call_sites) {
+        if (env->call_sites.size() >= kMaxCallNotes) break;
+        env->call_sites.push_back(r);
+      }
+      break;
+    }
     auto bound = bind_call(lang::param_specs(method.params), e.args,
                            {fmt::format("method '{}'", method.name), e.range, method.name_range});
     for (size_t i = 0; i < method.params.size(); ++i) {
@@ -761,12 +778,10 @@ struct Engine::Impl {
   // The method calls that led to `env` (innermost first), as notes for an error.
   static std::vector<std::pair<lang::SourceRange, std::string>> call_notes(const Env* env) {
     std::vector<std::pair<lang::SourceRange, std::string>> notes;
-    for (const Env* e = env; e != nullptr;) {
-      const Env* p = e;
-      while (p != nullptr && !p->call_site.valid()) p = p->parent.get();
-      if (p == nullptr) break;
-      notes.push_back({p->call_site, "called from here"});
-      e = p->caller.get();
+    for (const Env* e = env; e != nullptr; e = e->parent.get()) {
+      if (e->call_sites.empty()) continue;
+      for (const auto& r : e->call_sites) notes.push_back({r, "called from here"});
+      break;
     }
     return notes;
   }
@@ -900,8 +915,11 @@ struct Engine::Impl {
   // One attempt at the instant from its start (see point_phase): expand what is due, then
   // solve, call, ask, watch and take defaults to a fixed point. Throws when the point it
   // reaches is inconsistent (a paradox, an over-determined system, ...).
+  long calls_this_instant = 0;
+
   void attempt_instant(const std::vector<Job>& due, const std::vector<Equation>& extra) {
     tells_cache.clear();
+    calls_this_instant = 0;
     eqs.clear();
     bools.clear();
     asks.clear();

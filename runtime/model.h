@@ -92,14 +92,18 @@ struct Instance {
   std::shared_ptr<NativeObject> native;  // an instance of a native class (a terrain)
 };
 
+/// The call sites a run error lists ("called from here"): enough to locate it.
+inline constexpr size_t kMaxCallNotes = 8;
+
 /// A scope chain for run-time name resolution.
 struct Env {
   Instance* self = nullptr;
   std::shared_ptr<const Env> parent;
   std::map<std::string, Binding> locals;
-  /// For a method body: where it was called from, and the caller's environment.
-  lang::SourceRange call_site;
-  std::shared_ptr<const Env> caller;
+  /// For a method body: where it was called from, innermost first, then where its caller
+  /// was called from... (at most kMaxCallNotes). Sites, not environments: a method that
+  /// calls itself again after a wait must not keep every earlier call alive.
+  std::vector<lang::SourceRange> call_sites;
 };
 using EnvPtr = std::shared_ptr<const Env>;
 

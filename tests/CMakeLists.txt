@@ -3,6 +3,8 @@ include(GoogleTest)
 
 add_subdirectory(conformance)
 add_subdirectory(cli)
+add_subdirectory(fuzz)
+add_subdirectory(resource)
 add_subdirectory(unit/lang)
 add_subdirectory(unit/stdlib)
 add_subdirectory(unit/terrain)
