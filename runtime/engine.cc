@@ -1791,7 +1791,10 @@ struct Engine::Impl {
           changed = true;
         }
       }
-      if (!changed) return;
+      if (!changed) {
+        hold_still_states(parts);
+        return;
+      }
       if (pass > kMaxSettleRounds)
         throw RunError(
             {}, fmt::format(
@@ -1799,6 +1802,33 @@ struct Engine::Impl {
     }
   }
   bool edge_after = false;  // interval_phase stopped for an edge right after the instant
+
+  // A continuous variable whose derivative no equation of the interval mentions is held
+  // (its motion was stopped, e.g. by watching): its rate on the right limit is 0, which is
+  // what guards judged there must see (not the rate it had before).
+  void hold_still_states(const ModeParts& parts) {
+    std::set<int> moving;
+    std::function<void(const Expr&, const Env&)> walk = [&](const Expr& e, const Env& env) {
+      if (e.kind == ExprKind::kDerivative) {
+        auto c = ctx();
+        try {
+          Ref r = resolve(*e.a, env, c);
+          if (r.kind == Ref::kVar) moving.insert(r.var);
+        } catch (const RunError&) {
+        }
+        return;
+      }
+      for (const auto* x : {e.a.get(), e.b.get(), e.c.get()}) {
+        if (x) walk(*x, env);
+      }
+      for (const auto& a : e.args) walk(*a.value, env);
+    };
+    for (const auto& q : parts.eqs) walk(*q.expr, *q.env);
+    for (size_t i = 0; i < nvars(); ++i) {
+      Variable& v = model.vars[i];
+      if (v.has_derivative && !moving.count(static_cast<int>(i))) v.deriv = 0.0;
+    }
+  }
 
   // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
   std::map<Atom, int> interval_phase(double stop) {

@@ -34,8 +34,17 @@ set(HCC_ORACLE_KNOWN_FAILING sawtooth selfreset booltell nameclash edgeafter abo
   modeswitch exactboundary simultaneous defaultorder)
 list(JOIN HCC_ORACLE_KNOWN_FAILING "," known_list)
 add_test(NAME oracle/known_failing_list COMMAND oracle --expect-known-failing ${known_list})
+# Every known failure now passes alone: each runs in CI on top of the `ci` features.
+# Combined they still fail (oracle/known_failing/all, disabled; known_failures.cc).
+if(HCC_SANITIZE)
+  set(HCC_ORACLE_ALONE_COUNT 50)
+else()
+  set(HCC_ORACLE_ALONE_COUNT 500)
+endif()
 foreach(feature IN ITEMS ${HCC_ORACLE_KNOWN_FAILING})
-  add_test(NAME oracle/known_failing/${feature}
-           COMMAND oracle --seed 1 --count 1000 --features ci,+${feature})
-  set_tests_properties(oracle/known_failing/${feature} PROPERTIES DISABLED TRUE)
+  add_test(NAME oracle/alone/${feature}
+           COMMAND oracle --seed 7 --count ${HCC_ORACLE_ALONE_COUNT} --features ci,+${feature})
+  set_tests_properties(oracle/alone/${feature} PROPERTIES LABELS oracle)
 endforeach()
+add_test(NAME oracle/known_failing/all COMMAND oracle --seed 1 --count 1000 --features all)
+set_tests_properties(oracle/known_failing/all PROPERTIES DISABLED TRUE)
