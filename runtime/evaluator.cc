@@ -326,6 +326,19 @@ Ref resolve(const Expr& e, const Env& env, EvalContext& ctx) {
   }
 }
 
+// A native function's failure at a converged state (a terrain query off the map) is a run
+// error at the call, naming the function and its object.
+double call_native(const NativeFunction& f, const std::vector<double>& args, const Expr& call,
+                   const std::string& who) {
+  try {
+    return f.value(args.data());
+  } catch (const RunError&) {
+    throw;
+  } catch (const std::exception& ex) {
+    throw RunError(call.range, fmt::format("{}: {}", who, ex.what()));
+  }
+}
+
 std::optional<std::string> string_value(const Expr& e, const Env& env, EvalContext& ctx) {
   if (e.kind == ExprKind::kString) return e.text;
   if (e.kind != ExprKind::kName && e.kind != ExprKind::kMember) return std::nullopt;
@@ -476,6 +489,14 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
       //   saw g cross;
       // - on the right limit, a comparison within kBoundaryTolerance of its boundary (the
       //   rounding a reset or a located root leaves) is judged by the sign of dg/dt.
+      if (std::isnan(a) || std::isnan(b)) {
+        // A NaN compares false with everything: a guard on it would silently take its else
+        // branch.
+        throw RunError(e.range, fmt::format("at t = {}: this comparison has an operand that is "
+                                            "not a number (NaN: {} {} {}); the condition is "
+                                            "undefined",
+                                            ctx.t, a, lang::to_string(e.binary_op), b));
+      }
       bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
       if (ctx.zero_atoms != nullptr) {
         auto z = ctx.zero_atoms->find({&e, &env});
@@ -526,7 +547,7 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
           if (const NativeFunction* f = ctx.natives->find_function(n)) {
             std::vector<double> args;
             for (const Expr* a : native_arguments(*f, e)) args.push_back(eval(*a, env, ctx));
-            return f->value(args.data());
+            return call_native(*f, args, e, n);
           }
         }
         throw RunError(callee.range, fmt::format("unknown function '{}'", n));
@@ -534,7 +555,13 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
       if (const NativeFunction* nf = native_member(callee, env, ctx)) {
         std::vector<double> args;
         for (const Expr* a : native_arguments(*nf, e)) args.push_back(eval(*a, env, ctx));
-        return nf->value(args.data());
+        std::string who = callee.text;
+        if (callee.kind == ExprKind::kMember) {
+          Ref obj = resolve(*callee.a, env, ctx);
+          if (obj.kind == Ref::kObject && obj.object != nullptr)
+            who = obj.object->path + "." + callee.text;
+        }
+        return call_native(*nf, args, e, who);
       }
       Ref f = resolve(callee, env, ctx);
       if (f.kind != Ref::kFunction) {

@@ -15,6 +15,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "solver/domain_error.h"
 #include "solver/tape.h"
 
 namespace hcc::solver {
@@ -82,7 +83,10 @@ struct IntervalSolver::Impl {
   double t = 0.0;
   bool stop_time_set = false;
   std::exception_ptr pending;  // exception thrown inside a callback
-  std::string last_message;    // from IDA's error handler
+  // A DomainError in a trial step's residual or Jacobian: recoverable (IDA retries with a
+  // smaller step); its message is added if IDA gives up.
+  std::string domain_message;
+  std::string last_message;  // from IDA's error handler
 
   ~Impl() {
     if (mem != nullptr) IDAFree(&mem);
@@ -100,7 +104,13 @@ struct IntervalSolver::Impl {
       std::exception_ptr e = std::exchange(pending, nullptr);
       std::rethrow_exception(e);
     }
-    check_ida(flag, function, t, std::exchange(last_message, {}));
+    std::string detail = std::exchange(last_message, {});
+    if (flag < 0 && !domain_message.empty()) {
+      detail += (detail.empty() ? "" : "; ") +
+                fmt::format("the last trial step failed: {}", domain_message);
+    }
+    if (flag >= 0) domain_message.clear();
+    check_ida(flag, function, t, detail);
   }
 
   void setup(double t0);
@@ -114,6 +124,9 @@ struct IntervalSolver::Impl {
         if (!std::isfinite(r[i])) return 1;  // recoverable: IDA retries with a smaller step
       }
       return 0;
+    } catch (const DomainError& e) {
+      self->domain_message = e.what();
+      return 1;
     } catch (...) {
       self->pending = std::current_exception();
       return -1;
@@ -158,6 +171,9 @@ struct IntervalSolver::Impl {
         }
       }
       return 0;
+    } catch (const DomainError& e) {
+      self->domain_message = e.what();
+      return 1;
     } catch (...) {
       self->pending = std::current_exception();
       return -1;

@@ -26,12 +26,20 @@
 #include <variant>
 #include <vector>
 
+#include "solver/domain_error.h"
+
 namespace hcc::stdlib {
 
 /// A terrain that cannot be built or a query it cannot answer (outside the map, bad file).
 class TerrainError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// A query outside a map: a domain error (recoverable in an integrator's trial step).
+class OutsideMapError : public solver::DomainError {
+ public:
+  using solver::DomainError::DomainError;
 };
 
 /// The region where a terrain is defined; infinite for planes and slope patches.

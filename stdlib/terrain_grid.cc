@@ -52,7 +52,7 @@ Grid::Grid(size_t nx, size_t ny, double x0, double y0, double dx, double dy,
 }
 
 void Grid::throw_outside(double x, double y) const {
-  throw TerrainError(
+  throw OutsideMapError(
       fmt::format("terrain query at ({}, {}) is outside the map: x in [{}, {}], y in [{}, {}]", x,
                   y, bounds_.x_min, bounds_.x_max, bounds_.y_min, bounds_.y_max));
 }

@@ -96,15 +96,15 @@ TEST(TerrainGrid, OutOfMapQueryNamesPointAndBounds) {
   Terrain t(sampled(11, 11, 0.0, 0.0, 1.0, 1.0, [](double, double) { return 0.0; }));
   try {
     t.height(12.5, -3.0);
-    FAIL() << "expected TerrainError";
-  } catch (const TerrainError& e) {
+    FAIL() << "expected OutsideMapError";
+  } catch (const OutsideMapError& e) {
     EXPECT_STREQ(e.what(),
                  "terrain query at (12.5, -3) is outside the map: x in [0, 10], y in [0, 10]");
   }
   double gx, gy;
-  EXPECT_THROW(t.gradient(-1e-9, 5.0, &gx, &gy), TerrainError);
-  EXPECT_THROW(t.height(5.0, 10.000001), TerrainError);
-  EXPECT_THROW(t.height(std::numeric_limits<double>::quiet_NaN(), 5.0), TerrainError);
+  EXPECT_THROW(t.gradient(-1e-9, 5.0, &gx, &gy), OutsideMapError);
+  EXPECT_THROW(t.height(5.0, 10.000001), OutsideMapError);
+  EXPECT_THROW(t.height(std::numeric_limits<double>::quiet_NaN(), 5.0), OutsideMapError);
   EXPECT_NO_THROW(t.height(10.0, 10.0));  // the bounds are closed
   EXPECT_NO_THROW(t.height(0.0, 0.0));
 }
