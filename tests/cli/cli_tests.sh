@@ -361,6 +361,15 @@ case_readme_example() {
   first=$(awk '/^\$ build\/release\/cli\/hcc run examples\/bouncing_ball.hcc/ { getline; print; exit }' \
     "$ROOT/README.md")
   [ "$(head -n 1 out.txt)" = "$first" ] || fail "README's first print line is '$first'"
+  # Every line the run prints is in the README, in order.
+  awk '/^\$ build\/release\/cli\/hcc run examples\/bouncing_ball.hcc/ { on = 1; next }
+       on && /^\$/ { exit } on { print }' "$ROOT/README.md" >readme_out.txt
+  cmp -s out.txt readme_out.txt || fail "README's printed lines differ from the run's"
+  # The model shown is the example file itself (less its test expectations).
+  awk '/^## A first model/ { s = 1 } s && /^```hcc$/ { on = 1; next } on && /^```$/ { exit }
+       on { print }' "$ROOT/README.md" | tail -n +2 >readme_model.txt
+  grep -v -e '// expect' -e '^// args:' "$ROOT/examples/bouncing_ball.hcc" | cmp -s - readme_model.txt ||
+    fail "README's first model is not examples/bouncing_ball.hcc"
 }
 
 # --- -Wno-NAME on check and run: silences one warning; an unknown name is a usage error
