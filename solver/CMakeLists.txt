@@ -10,6 +10,7 @@ add_library(hcc_solver STATIC
   point_solver.cc
   ida_solver.cc
   index_check.cc
+  switches.cc
 )
 target_include_directories(hcc_solver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_solver

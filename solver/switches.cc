@@ -1,0 +1,185 @@
+#include "solver/switches.h"
+
+#include <cmath>
+#include <unordered_map>
+
+namespace hcc::solver {
+
+namespace {
+
+class Freezer {
+ public:
+  Freezer(ExprPool& pool, const SwitchPoint& at) : pool_(pool), at_(at) {
+    shifted_.assign(at.y.begin(), at.y.end());
+    h_ = 1e-7 * (1.0 + std::abs(at.t));
+    for (std::size_t i = 0; i < shifted_.size(); ++i) {
+      double r = i < at.rate_of_var.size() ? at.rate_of_var[i]
+                 : i < at.yp.size()        ? at.yp[i]
+                                           : 0.0;
+      shifted_[i] += h_ * r;
+    }
+  }
+
+  ExprId map(ExprId e) {
+    auto order = topological_order(pool_, std::span<const ExprId>(&e, 1));
+    for (std::int32_t k : order) {
+      if (done_.count(k)) continue;
+      done_[k] = rebuild(ExprId{k});
+    }
+    return done_.at(e.index);
+  }
+
+  std::vector<ExprId> switches;
+
+ private:
+  double value(ExprId e) const {
+    return evaluate(pool_, e, EvalPoint{at_.y.data(), at_.yp.data(), at_.params.data(), at_.t});
+  }
+  // d e / dt along the trajectory, by a forward difference along the rates.
+  double rate(ExprId e) const {
+    double later = evaluate(
+        pool_, e, EvalPoint{shifted_.data(), at_.yp.data(), at_.params.data(), at_.t + h_});
+    return (later - value(e)) / h_;
+  }
+  // The sign g has just after now: its value's, or on zero its rate's (0 if both are 0).
+  double side(ExprId g) const {
+    double v = value(g);
+    if (v != 0.0) return v > 0 ? 1.0 : -1.0;
+    double r = rate(g);
+    return r > 0 ? 1.0 : (r < 0 ? -1.0 : 0.0);
+  }
+  ExprId sw(ExprId g) {
+    if (!pool_.constant_value(g)) switches.push_back(g);
+    return g;
+  }
+  ExprId mapped(std::int32_t k) const { return done_.at(k); }
+
+  ExprId rebuild(ExprId id) {
+    const Node& n = pool_.node(id);
+    const ExprId a = n.a >= 0 && op_arity(n.op) >= 1 ? ExprId{n.a} : ExprId{};
+    const ExprId b = n.b >= 0 && op_arity(n.op) >= 2 ? ExprId{n.b} : ExprId{};
+    const ExprId c = n.c >= 0 && op_arity(n.op) >= 3 ? ExprId{n.c} : ExprId{};
+    switch (n.op) {
+      case Op::kConst:
+      case Op::kVar:
+      case Op::kDer:
+      case Op::kParam:
+      case Op::kTime:
+        return id;
+      case Op::kAbs: {
+        ExprId u = mapped(a.index);
+        double s = side(a);
+        sw(u);
+        return s < 0 ? pool_.neg(u) : u;
+      }
+      case Op::kSign: {
+        sw(mapped(a.index));
+        return pool_.constant(side(a));
+      }
+      case Op::kFloor:
+      case Op::kCeil: {
+        ExprId u = mapped(a.index);
+        double v = value(a);
+        double k = n.op == Op::kFloor ? std::floor(v) : std::ceil(v);
+        if (v == k) {  // on a step: the one it is moving into
+          double r = rate(a);
+          if (n.op == Op::kFloor && r < 0) k -= 1.0;
+          if (n.op == Op::kCeil && r > 0) k += 1.0;
+        }
+        // floor stays k while k <= u < k + 1; ceil stays k while k - 1 < u <= k.
+        double lo = n.op == Op::kFloor ? k : k - 1.0;
+        sw(pool_.sub(u, pool_.constant(lo)));
+        sw(pool_.sub(u, pool_.constant(lo + 1.0)));
+        return pool_.constant(k);
+      }
+      case Op::kMin:
+      case Op::kMax: {
+        ExprId ua = mapped(a.index), ub = mapped(b.index);
+        ExprId g = pool_.sub(ExprId{a}, ExprId{b});
+        double s = side(g);  // a - b
+        sw(pool_.sub(ua, ub));
+        bool first = n.op == Op::kMin ? s <= 0 : s >= 0;
+        return first ? ua : ub;
+      }
+      case Op::kLt:
+      case Op::kLe:
+      case Op::kGt:
+      case Op::kGe:
+      case Op::kEq:
+      case Op::kNe: {
+        ExprId ua = mapped(a.index), ub = mapped(b.index);
+        double d = value(a) - value(b);
+        if (d == 0.0) d = rate(pool_.sub(a, b));
+        // An equality holds only at an instant (a crossing), never over an interval.
+        bool truth = false;
+        switch (n.op) {
+          case Op::kLt:
+            truth = d < 0;
+            break;
+          case Op::kLe:
+            truth = d <= 0;
+            break;
+          case Op::kGt:
+            truth = d > 0;
+            break;
+          case Op::kGe:
+            truth = d >= 0;
+            break;
+          case Op::kEq:
+            truth = d == 0;
+            break;
+          default:
+            truth = d != 0;
+        }
+        sw(pool_.sub(ua, ub));
+        return truth ? pool_.one() : pool_.zero();
+      }
+      case Op::kSelect: {  // node layout: a = if true, b = if false, c = the condition
+        ExprId cond = mapped(c.index);
+        auto cv = pool_.constant_value(cond);
+        if (!cv) {
+          // A real-valued condition: its branch holds while it keeps its sign (c != 0).
+          cv = value(c);
+          sw(cond);
+        }
+        return *cv != 0.0 ? mapped(a.index) : mapped(b.index);
+      }
+      case Op::kPowInt:
+        return pool_.powi(mapped(a.index), n.aux);
+      case Op::kPow:
+        return pool_.pow(mapped(a.index), mapped(b.index));
+      case Op::kCall:
+      case Op::kCallGrad: {
+        std::vector<ExprId> args;
+        for (std::int32_t k : pool_.call_args(id)) args.push_back(mapped(k));
+        return n.op == Op::kCall ? pool_.call(n.aux, args) : pool_.call_gradient(n.aux, n.c, args);
+      }
+      default:
+        break;
+    }
+    if (op_arity(n.op) == 1) return pool_.unary(n.op, mapped(a.index));
+    return pool_.binary(n.op, mapped(a.index), mapped(b.index));
+  }
+
+  ExprPool& pool_;
+  const SwitchPoint& at_;
+  std::vector<double> shifted_;
+  double h_ = 0.0;
+  std::unordered_map<std::int32_t, ExprId> done_;
+};
+
+}  // namespace
+
+FrozenExprs freeze_switches(ExprPool& pool, std::span<const ExprId> exprs, const SwitchPoint& at) {
+  Freezer f(pool, at);
+  FrozenExprs out;
+  for (ExprId e : exprs) out.exprs.push_back(f.map(e));
+  for (ExprId g : f.switches) {  // each switching function once (hash-consed ids)
+    bool seen = false;
+    for (ExprId h : out.switches) seen = seen || h == g;
+    if (!seen) out.switches.push_back(g);
+  }
+  return out;
+}
+
+}  // namespace hcc::solver

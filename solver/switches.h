@@ -1,0 +1,45 @@
+// Discontinuity handling for intervals: non-smooth operations frozen on their branch.
+//
+// Functions with kinks or jumps (abs, sign, floor, ceil, min, max, comparisons and the
+// conditional expression) make a DAE non-smooth where they switch; an integrator stepping
+// across such a point fails its error test again and again (or, for a jump in an
+// algebraic variable, cannot step across at all). As Modelica tools do, each such
+// operation is frozen for an interval on the branch that holds at its start, and its
+// switching function becomes a root function: when it crosses zero the interval ends
+// there and the next one starts on the new branch. At a switching function exactly at
+// zero the branch is the one it is moving into (its rate along the trajectory).
+//
+// Native functions are not frozen: one whose pieces change (a grid's cells) is not
+// supported by this pass yet.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "solver/expr.h"
+
+namespace hcc::solver {
+
+struct FrozenExprs {
+  /// The inputs with every switch replaced by its branch (smooth where they were not).
+  std::vector<ExprId> exprs;
+  /// The switching functions: the branches hold while each keeps its sign.
+  std::vector<ExprId> switches;
+};
+
+/// Where the branches are chosen: y, y' (for the rates), parameters, time. `y` and `yp` must
+/// have one entry per variable slot the expressions read (`yp` may be empty when they read
+/// no derivative: then the rate of `y[i]` is taken as 0 unless `rate_of_var` gives one).
+struct SwitchPoint {
+  std::span<const double> y;
+  std::span<const double> yp;
+  std::span<const double> params;
+  double t = 0.0;
+  /// The rate of variable slot i along the trajectory (default: yp[i], or 0).
+  std::span<const double> rate_of_var;
+};
+
+/// Freezes the switches of `exprs` at `at` (see above). Builds new nodes in `pool`.
+FrozenExprs freeze_switches(ExprPool& pool, std::span<const ExprId> exprs, const SwitchPoint& at);
+
+}  // namespace hcc::solver
