@@ -1,0 +1,345 @@
+// Expanding agents: running an agent at an instant (tells, bool tells, asks, watchers,
+// waits, the environments of `new` and `forall`), firing method calls and prints, and
+// collecting an interval's equations, guards and bool tells (collect).
+#include "runtime/engine_impl.h"
+
+namespace hcc::runtime {
+
+void Engine::Impl::expand(const Job& job) {
+  const Node& n = *job.node;
+  switch (n.kind) {
+    case NodeKind::kTell:
+      tell(job);
+      break;
+    case NodeKind::kBlock:
+      for (const auto& item : n.items) {
+        if (lang::is_declaration(item->kind)) {
+          throw RunError(item->range,
+                         "not supported yet: declarations inside a block at run "
+                         "time (use 'new x in ...' for local variables)");
+        }
+        expand({item.get(), job.env, job.scope});
+      }
+      break;
+    case NodeKind::kIf:
+    case NodeKind::kUnless:
+      asks.push_back({&n, job.env, job.scope});
+      break;
+    case NodeKind::kAlways:
+      expand({n.body.get(), job.env, job.scope});
+      persistent.push_back({{n.body.get(), job.env, job.scope}, stats.point_phases});
+      break;
+    case NodeKind::kHence:
+      persistent.push_back({{n.body.get(), job.env, job.scope}, stats.point_phases});
+      break;
+    case NodeKind::kWhen:
+    case NodeKind::kEvery: {
+      Watcher w{n.kind == NodeKind::kWhen ? Watcher::kWhen : Watcher::kEvery,
+                n.expr.get(),
+                job.env,
+                job.scope,
+                n.body.get(),
+                nullptr};
+      watchers.push_back(w);
+      break;
+    }
+    case NodeKind::kWatching: {
+      auto inner = std::make_shared<Scope>();
+      inner->parent = job.scope;
+      watchers.push_back({Watcher::kWatching, n.expr.get(), job.env, job.scope, nullptr, inner});
+      expand({n.body.get(), job.env, inner});
+      break;
+    }
+    case NodeKind::kWait: {
+      auto c = ctx();
+      double d = eval(*n.expr, *job.env, c);
+      if (!(d >= 0.0) || !std::isfinite(d)) {
+        RunError err(n.expr->range, fmt::format("wait needs a finite delay >= 0, got {}", d));
+        err.notes = call_notes(job.env.get());
+        throw err;
+      }
+      if (d == 0.0) {
+        expand({n.body.get(), job.env, job.scope});
+      } else {
+        timers.emplace(t + d, Job{n.body.get(), job.env, job.scope});
+      }
+      break;
+    }
+    case NodeKind::kNew: {
+      bool made = false;
+      EnvPtr env = local_env(job, &made);
+      for (const auto& d : n.declarators) {
+        const Binding& b = env->locals.at(d.name);
+        if (d.init) eqs.push_back({d.init.get(), env, d.init->range, b.var});
+      }
+      expand({n.body.get(), env, job.scope});
+      break;
+    }
+    case NodeKind::kForall:
+      for_each_index(job, [&](const Job& body) { expand(body); });
+      break;
+    default:
+      throw RunError(n.range, "internal error: a declaration in agent position");
+  }
+}
+
+EnvPtr Engine::Impl::child_env(const Job& job, long long index, bool* made) {
+  auto key = std::make_tuple(job.node, job.env.get(), index);
+  auto it = child_envs.find(key);
+  if (it != child_envs.end()) {
+    *made = false;
+    return it->second.env;
+  }
+  auto env = std::make_shared<Env>();
+  env->self = job.env->self;
+  env->parent = job.env;
+  child_envs.emplace(key, ChildEnv{env, job.scope});
+  *made = true;
+  return env;
+}
+
+void Engine::Impl::drop_dead_child_envs() {
+  std::erase_if(child_envs, [](const auto& kv) { return !alive(kv.second.scope); });
+}
+
+EnvPtr Engine::Impl::local_env(const Job& job, bool* made) {
+  const Node& n = *job.node;
+  EnvPtr cenv = child_env(job, 0, made);
+  if (!*made) return cenv;
+  auto* env = const_cast<Env*>(cenv.get());  // ours: just made, not yet shared
+  for (const auto& d : n.declarators) {
+    if (d.array_size) throw RunError(d.range, "not supported yet: arrays in 'new'");
+    Variable v;
+    v.path =
+        fmt::format("{}#{}.{}", job.env->self ? job.env->self->path : "", ++local_counter, d.name);
+    v.local = true;
+    v.type = n.type.base == lang::BaseType::kBool  ? lang::TypeKind::kBool
+             : n.type.base == lang::BaseType::kInt ? lang::TypeKind::kInt
+                                                   : lang::TypeKind::kReal;
+    // A state exactly when the checker saw it differentiated, as for `var`.
+    v.has_derivative = v.type == lang::TypeKind::kReal && model.checked != nullptr &&
+                       model.checked->differentiated.count(&d) > 0;
+    v.decl = d.range;
+    int id = model.add_var(std::move(v));
+    env->locals[d.name] = Binding::variable(id);
+  }
+  return cenv;
+}
+
+void Engine::Impl::for_each_index(const Job& job, const std::function<void(const Job&)>& f) {
+  const Node& n = *job.node;
+  auto c = ctx();
+  auto [lo, hi] = range_bounds(*n.expr, *n.expr2, *job.env, c, n.range);
+  for (double i = lo; i <= hi; i += 1.0) {
+    bool made = false;
+    EnvPtr env = child_env(job, static_cast<long long>(i), &made);
+    if (made) const_cast<Env*>(env.get())->locals[n.name] = Binding::constant(i);
+    f({n.body.get(), env, job.scope});
+  }
+}
+
+void Engine::Impl::tell(const Job& job) {
+  const Expr& e = *job.node->expr;
+  if (e.kind == ExprKind::kCall) {
+    if (e.a->kind == ExprKind::kName && (e.a->text == "print" || e.a->text == "error")) {
+      prints.push_back(job);
+    } else {
+      calls.push_back({&e, job.env, job.scope});
+    }
+    return;
+  }
+  auto c = ctx();
+  if (is_equation(e, *job.env)) {
+    eqs.push_back({&e, job.env, job.node->range});
+    return;
+  }
+  if (is_bool(e, *job.env, c)) {
+    bool_tell(e, job.env, false);
+    return;
+  }
+  throw RunError(e.range,
+                 "not supported yet: constraints other than equations (such as "
+                 "inequalities) as tells");
+}
+
+bool Engine::Impl::is_equation(const Expr& e, const Env& env) {
+  if (e.kind != ExprKind::kBinary || e.binary_op != BinaryOp::kEq) return false;
+  auto c = ctx();
+  return !is_bool(*e.a, env, c) && !is_bool(*e.b, env, c);
+}
+
+void Engine::Impl::bool_tell(const Expr& e, const EnvPtr& env, bool negate) {
+  auto c = ctx();
+  auto var_of = [&](const Expr& x) -> int {
+    Ref r = resolve(x, *env, c);
+    if (r.kind == Ref::kVar &&
+        model.vars[static_cast<size_t>(r.var)].type == lang::TypeKind::kBool) {
+      return r.var;
+    }
+    return -1;
+  };
+  if (int v = var_of(e); v >= 0) {
+    bools.push_back({v, nullptr, negate, env, e.range});
+    return;
+  }
+  if (e.kind == ExprKind::kUnary && e.unary_op == lang::UnaryOp::kNot) {
+    bool_tell(*e.a, env, !negate);
+    return;
+  }
+  if (e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kEq && !negate) {
+    if (int v = var_of(*e.a); v >= 0) {
+      bools.push_back({v, e.b.get(), false, env, e.range});
+      return;
+    }
+    if (int v = var_of(*e.b); v >= 0) {
+      bools.push_back({v, e.a.get(), false, env, e.range});
+      return;
+    }
+  }
+  if (e.kind == ExprKind::kBinary && e.binary_op == BinaryOp::kAnd && !negate) {
+    bool_tell(*e.a, env, false);
+    bool_tell(*e.b, env, false);
+    return;
+  }
+  throw RunError(e.range,
+                 "not supported yet: this boolean constraint (tell a bool variable, "
+                 "its negation, or 'b = condition')");
+}
+
+void Engine::Impl::fire_call(Call& call) {
+  const Expr& e = *call.expr;
+  auto c = ctx();
+  Ref m = resolve(*e.a, *call.env, c);
+  if (m.kind != Ref::kMethod) {
+    throw RunError(e.a->range, "only a method can be called as an agent");
+  }
+  if (++calls_this_instant > kMaxCallsPerInstant) {
+    RunError err(e.range, fmt::format("at t = {}: more than {} method calls at one instant (a "
+                                      "method that calls itself without a wait in between?)",
+                                      t, kMaxCallsPerInstant));
+    err.notes = call_notes(call.env.get());
+    throw err;
+  }
+  const Node& method = *m.binding->node;
+  auto env = std::make_shared<Env>();
+  env->self = m.object;
+  env->call_sites.push_back(e.range);
+  for (const Env* c0 = call.env.get(); c0 != nullptr; c0 = c0->parent.get()) {
+    if (c0->call_sites.empty()) continue;
+    for (const auto& r : c0->call_sites) {
+      if (env->call_sites.size() >= kMaxCallNotes) break;
+      env->call_sites.push_back(r);
+    }
+    break;
+  }
+  auto bound = bind_call(lang::param_specs(method.params), e.args,
+                         {fmt::format("method '{}'", method.name), e.range, method.name_range});
+  for (size_t i = 0; i < method.params.size(); ++i) {
+    const lang::Param& p = method.params[i];
+    const Expr* arg = bound[i];
+    if (arg != nullptr && p.type.base == lang::BaseType::kClass) {
+      Ref r = resolve(*arg, *call.env, c);  // an object argument binds the object
+      Binding b;
+      b.kind = Binding::kObject;
+      b.object = r.object;
+      env->locals[p.name] = b;
+      continue;
+    }
+    if (auto text = string_value(arg ? *arg : *p.default_value, arg ? *call.env : *env, c)) {
+      env->locals[p.name] = Binding::string(*text);
+      continue;
+    }
+    double v = arg ? eval(*arg, *call.env, c) : eval(*p.default_value, *env, c);
+    env->locals[p.name] = Binding::constant(v);
+  }
+  expand({method.block.get(), env, call.scope});
+}
+
+std::vector<std::pair<lang::SourceRange, std::string>> Engine::Impl::call_notes(const Env* env) {
+  std::vector<std::pair<lang::SourceRange, std::string>> notes;
+  for (const Env* e = env; e != nullptr; e = e->parent.get()) {
+    if (e->call_sites.empty()) continue;
+    for (const auto& r : e->call_sites) notes.push_back({r, "called from here"});
+    break;
+  }
+  return notes;
+}
+
+void Engine::Impl::do_print(const Job& job) {
+  const Expr& e = *job.node->expr;
+  std::string line;
+  auto c = ctx();
+  for (size_t i = 0; i < e.args.size(); ++i) {
+    if (i > 0) line += " ";
+    line += print_text(*e.args[i].value, *job.env, c);
+  }
+  if (e.a->text == "error") {
+    RunError err(job.node->range, fmt::format("at t = {}: {}", t, line));
+    err.notes = call_notes(job.env.get());
+    throw err;
+  }
+  out << line << "\n";
+}
+
+void Engine::Impl::collect(const Job& job, ModeParts& parts) {
+  const Node& n = *job.node;
+  auto atoms_of = [&](const Expr& g) {
+    parts.envs.push_back(job.env);
+    for_each_atom(g, [&](const Expr& a) { parts.atoms.push_back({&a, job.env.get()}); });
+  };
+  switch (n.kind) {
+    case NodeKind::kTell: {
+      const Expr& e = *n.expr;
+      if (e.kind == ExprKind::kCall) return;  // methods and print act at points only
+      if (is_equation(e, *job.env)) {
+        parts.eqs.push_back({&e, job.env, n.range});
+        return;
+      }
+      // A bool relation: its value is set for the interval; its atoms may end it.
+      atoms_of(e);
+      parts.bool_tells.push_back({&e, job.env});
+      return;
+    }
+    case NodeKind::kBlock:
+      for (const auto& i : n.items) collect({i.get(), job.env, job.scope}, parts);
+      return;
+    case NodeKind::kIf:
+    case NodeKind::kUnless: {
+      atoms_of(*n.expr);
+      bool holds = guard_right(*n.expr, *job.env);
+      if (n.kind == NodeKind::kIf) {
+        if (holds) {
+          collect({n.body.get(), job.env, job.scope}, parts);
+        } else if (n.else_body) {
+          collect({n.else_body.get(), job.env, job.scope}, parts);
+        }
+      } else if (!holds) {
+        collect({n.body.get(), job.env, job.scope}, parts);
+      }
+      return;
+    }
+    case NodeKind::kAlways:
+    case NodeKind::kHence:
+      collect({n.body.get(), job.env, job.scope}, parts);
+      return;
+    case NodeKind::kWhen:
+    case NodeKind::kEvery:
+    case NodeKind::kWatching:
+      atoms_of(*n.expr);
+      return;
+    case NodeKind::kForall:
+      for_each_index(job, [&](const Job& body) { collect(body, parts); });
+      return;
+    case NodeKind::kNew: {
+      // The same locals as at the instants (a `new` under always keeps its variables).
+      bool made = false;
+      EnvPtr env = local_env(job, &made);
+      collect({n.body.get(), env, job.scope}, parts);
+      return;
+    }
+    default:
+      return;  // wait acts at points only
+  }
+}
+
+}  // namespace hcc::runtime

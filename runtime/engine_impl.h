@@ -1,0 +1,431 @@
+// The engine's internals, shared by the files that implement it (not used outside
+// runtime/): the agents' bookkeeping (scopes, jobs, watchers, asks, tells, calls), the
+// engine's named limits, and `struct Engine::Impl` with its state and its member
+// functions, defined in engine.cc (the run), agents.cc, instant_solver.cc,
+// point_phase.cc, events.cc and interval_runner.cc.
+#pragma once
+
+#include "runtime/engine.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <set>
+#include <tuple>
+
+#include "runtime/evaluator.h"
+#include "solver/ida_solver.h"
+#include "solver/index_check.h"
+#include "solver/point_solver.h"
+#include "solver/structure.h"
+
+namespace hcc::runtime {
+
+using lang::BinaryOp;
+using lang::Expr;
+using lang::ExprKind;
+using lang::Node;
+using lang::NodeKind;
+
+// A `do ... watching` scope: once aborted, everything started inside it stops.
+struct Scope {
+  bool aborted = false;
+  std::shared_ptr<Scope> parent;
+  bool alive() const {
+    for (const Scope* s = this; s != nullptr; s = s->parent.get()) {
+      if (s->aborted) return false;
+    }
+    return true;
+  }
+};
+using ScopePtr = std::shared_ptr<Scope>;
+
+inline bool alive(const ScopePtr& s) { return !s || s->alive(); }
+
+struct Job {
+  const Node* node = nullptr;
+  EnvPtr env;
+  ScopePtr scope;
+};
+
+struct Persistent {
+  Job job;
+  // The instant (EngineStats::point_phases) that started it: it runs at every later instant,
+  // including later instants at the same time, and in every interval after it.
+  long since;
+};
+
+struct Watcher {
+  enum Kind { kWhen, kEvery, kWatching } kind;
+  const Expr* cond;
+  EnvPtr env;
+  ScopePtr scope;    // the watcher itself dies with this scope
+  const Node* body;  // kWhen, kEvery
+  ScopePtr target;   // kWatching: the scope to abort
+  bool done = false;
+  bool last = false;  // kEvery: the condition's value on the right limit of the last instant
+  bool fired_now = false;
+  // The condition is false at the instant but true on its right limit (an edge right after
+  // the instant): the watcher fires at an instant of its own at the same time.
+  bool pending = false;
+  bool at_instant = false;  // the condition's value at the end of the last instant
+};
+
+struct Ask {
+  const Node* node;  // kIf (then, else?) or kUnless (else only)
+  EnvPtr env;
+  ScopePtr scope;
+  bool fired = false;
+  bool default_fired = false;
+  bool skipped = false;  // the search assumed its guard holds at quiescence
+};
+
+struct Equation {
+  const Expr* expr;  // a kEq binary, or an initial value (then `init_var` >= 0)
+  EnvPtr env;
+  lang::SourceRange range;
+  int init_var = -1;
+};
+
+struct BoolTell {
+  int var;
+  const Expr* value;  // null: true
+  bool negate = false;
+  EnvPtr env;
+  lang::SourceRange range;
+  bool initial = false;  // a declared initial value: the weakest tell, any other one wins
+};
+
+struct Call {
+  const Expr* expr;
+  EnvPtr env;
+  ScopePtr scope;
+  bool done = false;
+};
+
+inline std::string where(const lang::SourceRange& r) {
+  return r.valid() ? fmt::format("line {}:{}", r.begin.line, r.begin.column) : "?";
+}
+
+// Notes after a run error: enough to locate it, not a listing of the whole model.
+constexpr size_t kMaxNotes = 8;
+// Method calls at one instant: a fleet of a hundred rovers takes a few hundred; past this a
+// method calls itself without letting time pass (`method go() { go() }`).
+constexpr long kMaxCallsPerInstant = 100000;
+// Rounds to settle the plain bools, and the watchers, at the start of an interval.
+constexpr int kMaxSettleRounds = 20;
+// The search over the defaults of one instant (point_phase) stops after this many attempts:
+// each is a full replay of the instant, and independent defaults need one attempt in all.
+constexpr int kMaxDefaultAttempts = 64;
+// Two times closer than this (relative to max(1, |t|)) are one: an output time that close to
+// an instant is that instant's row (IDA cannot step a distance of a few ulps anyway).
+constexpr double kSameTime = 1e-12;
+// The root filter (interval_phase) uses on_boundary and kCatchUpTime (evaluator.h): a root
+// of an atom that started on its boundary, within kCatchUpTime of the start, is its value
+// catching up with its right limit, not an event.
+
+struct Engine::Impl {
+  Model& model;
+  const NativeRegistry& natives;
+  EngineOptions opt;
+  Recorder& rec;
+  std::ostream& out;
+  EngineStats stats;
+  double t = 0.0;
+
+  std::vector<Persistent> persistent;
+  std::vector<Watcher> watchers;
+  std::multimap<double, Job> timers;
+  std::map<Atom, RootAtom> zero_atoms;  // the roots that caused the current point
+  std::vector<lang::SourceRange> recent_guards;
+  long local_counter = 0;
+
+  // The point-phase expression pool: Var(i) is variable i, Var(n + i) its derivative.
+  solver::ExprPool point_pool;
+  std::map<std::vector<int>, std::unique_ptr<solver::PointSolver>> point_cache;
+  struct Decision {
+    std::vector<int> kept;  // positions of the equations kept
+    std::set<int> unknown;
+  };
+  std::map<std::vector<int>, Decision> decisions;
+
+  struct Mode {
+    std::unique_ptr<solver::ExprPool> pool;
+    std::unique_ptr<solver::IntervalSolver> ida;
+    std::vector<int> unknowns;  // model variable of each DAE unknown
+    std::vector<int> params;    // model variable of each parameter slot
+    std::vector<Atom> atoms;    // root function k is atom k
+    std::vector<EnvPtr> envs;   // the environments of the atoms, kept alive
+    std::vector<solver::ExprId> residuals;
+  };
+  std::map<std::string, std::unique_ptr<Mode>> modes;
+
+  // Per-instant state.
+  std::vector<Equation> eqs;
+  std::vector<BoolTell> bools;
+  std::vector<Ask> asks;
+  std::vector<Call> calls;
+  std::vector<Job> prints;
+
+  Impl(Model& m, const NativeRegistry& n, EngineOptions o, Recorder& r, std::ostream& p);
+
+  // Point-phase evaluation: roots that fired hold with equality; inequalities on their
+  // boundary are judged by the direction of the crossing.
+  std::function<double(const Expr&, const Env&)> slope_fn = [this](const Expr& e, const Env& en) {
+    return slope(e, en);
+  };
+  // At an instant a comparison is judged on the values there: a root's own atom is exactly
+  // on its boundary (so `>=` holds and `>` does not); right limits are judged separately.
+  // At an instant of its own for edges right after the last one (edge_instant), the
+  // instant stands for t+: comparisons on their boundary are judged on the right limit, so
+  // the condition that fired a watcher there holds there too.
+  EvalContext ctx();
+  bool right_limit_instant = false;
+  size_t nvars() const { return model.vars.size(); }
+
+  // ------------------------------------------------------------------ expanding agents
+
+  void expand(const Job& job);
+
+  // The environments an agent makes for its body (`new` locals, `forall` indexes) are made
+  // once per (agent, environment, index) and reused each time the agent runs again (under
+  // always, at every instant and in every interval): the same local variable keeps its slot,
+  // so the model does not grow and a recurring mode is found in the cache. Dropped when
+  // their scope is aborted.
+  struct ChildEnv {
+    EnvPtr env;
+    ScopePtr scope;
+  };
+  std::map<std::tuple<const Node*, const Env*, long long>, ChildEnv> child_envs;
+
+  EnvPtr child_env(const Job& job, long long index, bool* made);
+
+  void drop_dead_child_envs();
+
+  // The locals of a `new`: fresh variables the first time, the same ones after.
+  EnvPtr local_env(const Job& job, bool* made);
+
+  // The body of `forall i in lo..hi do A`, once per index, with i bound.
+  void for_each_index(const Job& job, const std::function<void(const Job&)>& f);
+
+  void tell(const Job& job);
+
+  // `a = b` between numbers (not bools) is an equation.
+  bool is_equation(const Expr& e, const Env& env);
+
+  void bool_tell(const Expr& e, const EnvPtr& env, bool negate);
+
+  // ------------------------------------------------------------------ solving an instant
+
+  // Lowers into the point pool. At a point prev(x) is the left limit, read as parameter x
+  // (the solve passes the left limits as the parameter vector); within an interval
+  // (`interval` true) it is x itself.
+  solver::ExprId lower_point(const Expr& e, const Env& env, bool interval = false);
+
+  RunError structure_error(const std::string& what, const std::vector<int>& eq_idx,
+                           const std::vector<int>& var_slots);
+
+  // The variable an equation is written for: `x = ...` (or the initial value's variable).
+  int lhs_var(const Equation& q);
+
+  int first_fresh = 0;  // variables from this index on were made at this instant
+
+  // An under-determined part found while the instant is still growing: defaults may yet
+  // supply its equations, so it is an error only if it survives to quiescence.
+  std::optional<RunError> incomplete;
+
+  // Solves the real equations told at this instant. Continuous and discrete variables keep
+  // their left limit unless the equations need them (then they are reset). An
+  // under-determined part is set aside (see `incomplete`) and the rest is solved.
+  void solve_reals();
+
+  // The value each bool tell in `bools` gives its variable (1 or 0), -1 for a bool no tell
+  // mentions. Two tells that disagree are an error at the second.
+  // At the start of an interval (`right_limit`) comparisons on their boundary are judged on
+  // the right limit, as the interval's guards are.
+  std::vector<double> told_bool_values(bool right_limit = false);
+
+  // Real solve and bool tells, to a fixed point (a bool may depend on a real and back).
+  void solve_instant();
+
+  // ------------------------------------------------------------------ point phase
+
+  void fire_call(Call& call);
+
+  // The method calls that led to `env` (innermost first), as notes for an error.
+  static std::vector<std::pair<lang::SourceRange, std::string>> call_notes(const Env* env);
+
+  void do_print(const Job& job);
+
+  // What the bodies still pending at this instant could tell (see attempt_instant): per
+  // variable, the bodies that could tell it; and the bodies whose tells are unknown.
+  struct PendingTells {
+    std::map<int, std::vector<const Node*>> by_var;
+    std::vector<const Node*> unknown;
+  };
+  std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
+
+  const std::pair<bool, std::set<int>>& tells_of(const Node* body, const EnvPtr& env);
+
+  // The bodies that could still run at this instant, and what they could tell: the asks,
+  // defaults and watchers whose guards allow them to fire now, closed over those whose
+  // guards read something an enabled body could tell.
+  PendingTells pending_tells();
+
+  // No pending body but the guard's own (`own`) could tell what the guard reads.
+  bool settled(const Expr& guard, const EnvPtr& env, std::initializer_list<const Node*> own,
+               const PendingTells& p);
+
+  // A default could fire now (its guard does not hold).
+  bool can_default(const PendingTells&);
+
+  // One attempt at the instant from its start (see point_phase): expand what is due, then
+  // solve, call, ask, watch and take defaults to a fixed point. Throws when the point it
+  // reaches is inconsistent (a paradox, an over-determined system, ...).
+  long calls_this_instant = 0;
+
+  void attempt_instant(const std::vector<Job>& due, const std::vector<Equation>& extra);
+
+  // ------------------------------------------------------------------ defaults (Default cc)
+  //
+  // A default (`if c then A else B`, `unless c then B`) fires B when c is not entailed at
+  // quiescence. A choice of defaults stands only if the quiescent point it leads to is
+  // consistent with its assumptions: every default that fired still does not entail its
+  // guard, and every default assumed to be entailed (skipped) does entail it. The instant
+  // is a search over these choices: each attempt replays the instant from its start with a
+  // list of decisions (fire or skip, in the order the defaults come up); a default can be
+  // skipped only if something else in the instant could still make its guard hold (its
+  // guard reads a variable that a body not yet run, or a method call, could tell). The
+  // result must be the only consistent point: none is a paradox, several an ambiguity,
+  // both errors naming the defaults. The order in which defaults come up (textual) decides
+  // only how the search proceeds, never which result stands.
+
+  // The mutable state an attempt at the instant changes, to replay it from the start.
+  struct InstantSnapshot {
+    std::vector<Persistent> persistent;
+    std::vector<Watcher> watchers;
+    std::multimap<double, Job> timers;
+    std::vector<Variable> vars;
+    std::map<std::tuple<const Node*, const Env*, long long>, ChildEnv> child_envs;
+    long local_counter = 0;
+    size_t recent_guards = 0;
+  };
+  InstantSnapshot snapshot() const;
+  void restore(const InstantSnapshot& s);
+
+  // One decision of the search: the default, what was chosen, and whether skipping it is
+  // worth trying.
+  struct DefaultDecision {
+    const Node* node;
+    const Env* env;
+    bool fire;
+    bool can_skip;
+  };
+  std::vector<DefaultDecision> decisions_made;  // this attempt's, in order
+  const std::vector<DefaultDecision>* decisions_given = nullptr;
+
+  // The variables an expression mentions at this instant, conservatively: an element of an
+  // array whose index is not a constant stands for the whole array; prev(x) is fixed at the
+  // instant, so it does not count. False when something cannot be resolved (unknown).
+  bool mentioned_vars(const Expr& e, const Env& env, std::set<int>& vars_out);
+
+  // The variables a body could tell (every branch, nested agents, the bodies of the methods
+  // it calls). False when that cannot be known (a native method, calls nested too deeply).
+  bool body_tells(const Node& n, const EnvPtr& env, std::set<int>& vars_out, int depth = 0);
+
+  // Could something not yet run at this instant make the guard of default `a` hold? Only a
+  // body that can still run (pending_tells) and tells what the guard reads.
+  bool guard_could_change(const Ask& a);
+
+  // The next default decision: the given one when replaying, else fire.
+  bool decide_default(const Ask& a);
+
+  // ------------------------------------------------------------------ point phase
+
+  // One instant: runs `due` plus the persistent agents, to a fixed point, searching over
+  // the defaults' choices (above).
+  void point_phase(std::vector<Job> due, const std::string& cause,
+                   const std::vector<Equation>& extra = {});
+
+  // Zeno guard: `zeno_points` point phases in a row, each within `zeno_window` seconds of
+  // the one before (a guard chattering at one instant, or events accumulating).
+  void check_zeno();
+  bool have_last_point = false;
+  double last_point = 0.0;
+  int close_points = 0;
+
+  // Accumulating events (the bouncing ball's impacts): a guard whose last 20 firings are
+  // separated by gaps that shrink geometrically (each at most 0.9 of the one before) has an
+  // accumulation point t* = t + d r / (1 - r). A geometric run alone proves nothing (a rest
+  // rule may end it a few events later), so the run stops only when the gaps have shrunk
+  // to the integrator's resolution (opt.zeno_gap, relative to max(1, t)) with t* before the
+  // end: integrating on would only meet rounding error (the ball falls through the floor).
+  struct Firings {
+    std::vector<double> times;  // the last kGaps + 2
+    long count = 0;
+  };
+  std::map<Atom, Firings> firings;
+  void check_accumulation(const std::map<Atom, int>& fired);
+
+  // ------------------------------------------------------------------ interval phase
+
+  struct ModeParts {
+    std::vector<Equation> eqs;
+    std::vector<Atom> atoms;
+    std::vector<EnvPtr> envs;  // keeps the environments the atoms point into alive
+    std::vector<std::pair<const Expr*, EnvPtr>> bool_tells;
+  };
+
+  double slope(const Expr& cmp, const Env& env);
+
+  bool guard_right(const Expr& g, const Env& env);
+
+  void collect(const Job& job, ModeParts& parts);
+
+  Mode& mode_for(ModeParts& parts);
+
+  // Makes the current values consistent with a mode's equations: the differential
+  // variables keep their values; algebraic variables and all derivatives are solved.
+  bool repair_with_newton(const ModeParts& parts, Mode& mode);
+
+  // Output times are k * dt for whole k (never accumulated, never t + dt): the next one is
+  // the first strictly after `from`. Computed from an integer so that it always advances,
+  // however large t / dt is.
+  long long output_k = 1;
+  double output_time(long long k) const { return static_cast<double>(k) * opt.dt; }
+  void advance_output_past(double from);
+
+  // Roots that IDA located a rounding error apart are one event: an atom of the mode within
+  // its boundary at the root (on_boundary), moving across it, crossed at this
+  // instant too (x reaches 0.25 at t = 1.25 but sits 6e-17 short when another guard's
+  // root stops the interval there).
+  void add_simultaneous_roots(const Mode& mode, std::map<Atom, int>& fired);
+
+  // The interval's agents with the plain bools settled on the right limit (interval_phase).
+  void collect_settled(ModeParts& parts);
+  bool edge_after = false;  // interval_phase stopped for an edge right after the instant
+
+  // A continuous variable whose derivative no equation of the interval mentions is held
+  // (its motion was stopped, e.g. by watching): its rate on the right limit is 0, which is
+  // what guards judged there must see (not the rate it had before).
+  void hold_still_states(const ModeParts& parts);
+
+  // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
+  std::map<Atom, int> interval_phase(double stop);
+
+  // ------------------------------------------------------------------ the run
+
+  // Watchers whose condition turned true right after the last instant fire now, at an
+  // instant of its own at the same time that stands for t+ (right_limit_instant).
+  void edge_instant();
+
+  void run();
+};
+
+}  // namespace hcc::runtime

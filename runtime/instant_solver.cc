@@ -1,0 +1,300 @@
+// Solving an instant's equations: lowering to the point pool, the real equations in BLT
+// order (structure errors naming the equations), and the bool tells, to a fixed point.
+#include "runtime/engine_impl.h"
+
+namespace hcc::runtime {
+
+solver::ExprId Engine::Impl::lower_point(const Expr& e, const Env& env, bool interval) {
+  auto c = ctx();
+  LowerContext lc{point_pool,
+                  c,
+                  [&](int v) { return point_pool.var(v); },
+                  [&](int v) { return point_pool.var(static_cast<int>(nvars()) + v); },
+                  [&](int v) { return interval ? point_pool.var(v) : point_pool.param(v); },
+                  {}};
+  return lower(e, env, lc);
+}
+
+RunError Engine::Impl::structure_error(const std::string& what, const std::vector<int>& eq_idx,
+                                       const std::vector<int>& var_slots) {
+  lang::SourceRange first =
+      eq_idx.empty() ? lang::SourceRange{} : eqs[static_cast<size_t>(eq_idx[0])].range;
+  std::string vars_text;
+  for (int s : var_slots) {
+    size_t n = nvars();
+    std::string name = static_cast<size_t>(s) >= n
+                           ? model.vars[static_cast<size_t>(s) - n].path + "'"
+                           : model.vars[static_cast<size_t>(s)].path;
+    vars_text += (vars_text.empty() ? "" : ", ") + name;
+  }
+  RunError err(first, fmt::format("{} at t = {}: {} equation{} for the variables {{{}}}", what, t,
+                                  eq_idx.size(), eq_idx.size() == 1 ? "" : "s", vars_text));
+  for (int k : eq_idx) {
+    err.notes.push_back({eqs[static_cast<size_t>(k)].range, "equation involved"});
+  }
+  return err;
+}
+
+int Engine::Impl::lhs_var(const Equation& q) {
+  if (q.init_var >= 0) return q.init_var;
+  auto c = ctx();
+  Ref r = resolve(*q.expr->a, *q.env, c);
+  return r.kind == Ref::kVar ? r.var : -1;
+}
+
+void Engine::Impl::solve_reals() {
+  incomplete.reset();
+  size_t n = nvars();
+  std::vector<solver::ExprId> res;
+  std::vector<int> eq_of;  // res index -> eqs index
+  std::vector<std::set<int>> mentions;
+  for (size_t k = 0; k < eqs.size(); ++k) {
+    const auto& q = eqs[k];
+    solver::ExprId r;
+    if (q.init_var >= 0) {
+      r = point_pool.sub(point_pool.var(q.init_var), lower_point(*q.expr, *q.env));
+    } else {
+      r = point_pool.sub(lower_point(*q.expr->a, *q.env), lower_point(*q.expr->b, *q.env));
+    }
+    res.push_back(r);
+    eq_of.push_back(static_cast<int>(k));
+    auto inc = solver::incidence(point_pool, r);
+    mentions.emplace_back(inc.vars.begin(), inc.vars.end());
+  }
+  std::set<int> unknown;
+  std::set<int> fixed_candidates;
+  for (const auto& m : mentions) {
+    for (int s : m) {
+      if (static_cast<size_t>(s) >= n) {
+        unknown.insert(s);  // a derivative
+        continue;
+      }
+      const Variable& v = model.vars[static_cast<size_t>(s)];
+      if (v.type == lang::TypeKind::kBool) continue;  // bools are set by bool tells
+      if (v.discrete || v.has_derivative) {
+        fixed_candidates.insert(s);
+      } else {
+        unknown.insert(s);
+      }
+    }
+  }
+  auto to_eqs = [&](const std::vector<int>& local) {
+    std::vector<int> v;
+    for (int k : local) v.push_back(eq_of[static_cast<size_t>(k)]);
+    return v;
+  };
+  // The structural decisions below (which held variables to free, which equations to set
+  // aside) depend only on the equations and the first unknowns: remember them.
+  std::vector<int> key0;
+  for (auto r : res) key0.push_back(r.index);
+  key0.push_back(-1);
+  key0.insert(key0.end(), unknown.begin(), unknown.end());
+  // Keeps only the equations at the positions `keep` says yes to.
+  auto filter = [&](const std::function<bool(int)>& keep) {
+    std::vector<solver::ExprId> res2;
+    std::vector<int> eq2;
+    std::vector<std::set<int>> men2;
+    for (size_t k = 0; k < res.size(); ++k) {
+      if (!keep(static_cast<int>(k))) continue;
+      res2.push_back(res[k]);
+      eq2.push_back(eq_of[k]);
+      men2.push_back(mentions[k]);
+    }
+    res = std::move(res2);
+    eq_of = std::move(eq2);
+    mentions = std::move(men2);
+  };
+  auto set_aside = [&](const std::set<int>& drop) {
+    filter([&](int k) { return drop.count(k) == 0; });
+  };
+  if (auto d = decisions.find(key0); d != decisions.end()) {
+    std::set<int> kept(d->second.kept.begin(), d->second.kept.end());
+    filter([&](int k) { return kept.count(k) > 0; });
+    unknown = d->second.unknown;
+  }
+  const std::vector<int> eq_of0 = eq_of;
+  for (int round = 0; round < 10000; ++round) {
+    if (res.empty()) return;
+    std::vector<int> unk(unknown.begin(), unknown.end());
+    std::vector<int> key;
+    for (auto r : res) key.push_back(r.index);
+    key.push_back(-1);
+    key.insert(key.end(), unk.begin(), unk.end());
+    auto it = point_cache.find(key);
+    if (it == point_cache.end()) {
+      try {
+        // Residuals read prev(x) as parameters, so a recurring instant structure finds
+        // its solver here.
+        auto ps = std::make_unique<solver::PointSolver>(point_pool, res, unk);
+        it = point_cache.emplace(key, std::move(ps)).first;
+      } catch (const solver::StructureError& se) {
+        const auto& sr = se.result();
+        if (!sr.overdetermined_equations.empty()) {
+          // Free as many held variables as there are surplus equations, by priority: made
+          // at this instant, then written for by an equation (`v = -e * prev(v)`), then
+          // the others in the order the equations mention them.
+          size_t surplus = sr.overdetermined_equations.size() - sr.overdetermined_variables.size();
+          std::vector<int> fresh, lhs, other;
+          for (int k : sr.overdetermined_equations) {
+            int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
+            for (int sl : mentions[static_cast<size_t>(k)]) {
+              if (!fixed_candidates.count(sl) || unknown.count(sl)) continue;
+              auto& bucket = sl >= first_fresh ? fresh : (sl == l ? lhs : other);
+              if (std::find(bucket.begin(), bucket.end(), sl) == bucket.end()) bucket.push_back(sl);
+            }
+          }
+          std::vector<int> order = fresh;
+          for (int v : lhs) {
+            if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+          }
+          for (int v : other) {
+            if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+          }
+          if (!order.empty() && surplus > 0) {
+            for (size_t i = 0; i < order.size() && i < surplus; ++i) unknown.insert(order[i]);
+            continue;
+          }
+          // The initial value of a discrete or algebraic variable is the weakest tell: when
+          // it over-determines its variable (a command at t = 0 sets it too), it gives way.
+          // (A state's initial value stays: a constraint on states is reported below.)
+          {
+            std::vector<int> inits;
+            for (int k : sr.overdetermined_equations) {
+              int v = eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])].init_var;
+              if (v >= 0 && !model.vars[static_cast<size_t>(v)].has_derivative) inits.push_back(k);
+            }
+            if (!inits.empty()) {
+              set_aside(std::set<int>(inits.begin(), inits.end()));
+              continue;
+            }
+          }
+          std::vector<int> slots;
+          for (int p : sr.overdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
+          // Surplus equations that mention only differential variables (and no
+          // derivative) are constraints on the states: a DAE of index 2 or more.
+          bool state_constraint = true;
+          std::vector<int> states;
+          for (int k : sr.overdetermined_equations) {
+            for (int s : mentions[static_cast<size_t>(k)]) {
+              if (static_cast<size_t>(s) >= n ||
+                  !model.vars[static_cast<size_t>(s)].has_derivative) {
+                state_constraint = false;
+              } else if (std::find(states.begin(), states.end(), s) == states.end()) {
+                states.push_back(s);
+              }
+            }
+          }
+          if (state_constraint && !states.empty()) {
+            throw structure_error(
+                std::string(t == 0.0 ? "the initial values over-determine the differential "
+                                       "variables, or "
+                                     : "") +
+                    "an equation constrains differential variables directly (a DAE of index "
+                    "2 or more; not supported yet: index reduction; differentiate the "
+                    "constraint, e.g. to the acceleration level): over-determined system",
+                to_eqs(sr.overdetermined_equations), states);
+          }
+          throw structure_error("over-determined system", to_eqs(sr.overdetermined_equations),
+                                slots);
+        }
+        std::vector<int> slots;
+        for (int p : sr.underdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
+        if (!incomplete) {
+          incomplete = structure_error("under-determined system",
+                                       to_eqs(sr.underdetermined_equations), slots);
+        }
+        // Solve the rest without the under-determined part.
+        for (int s : slots) unknown.erase(s);
+        set_aside(std::set<int>(sr.underdetermined_equations.begin(),
+                                sr.underdetermined_equations.end()));
+        continue;
+      }
+    }
+    std::vector<double> y(2 * n);
+    for (size_t i = 0; i < n; ++i) {
+      y[i] = model.vars[i].value;
+      y[n + i] = model.vars[i].deriv;
+    }
+    if (!incomplete && !decisions.count(key0)) {
+      Decision d;
+      for (int q : eq_of) {
+        d.kept.push_back(
+            static_cast<int>(std::find(eq_of0.begin(), eq_of0.end(), q) - eq_of0.begin()));
+      }
+      d.unknown = unknown;
+      decisions.emplace(key0, std::move(d));
+    }
+    std::vector<double> left(n);
+    for (size_t i = 0; i < n; ++i) left[i] = model.vars[i].left;
+    auto result = it->second->solve(y.data(), nullptr, left.data(), t);
+    if (!result.ok()) {
+      auto where_eqs = to_eqs(result.equations);
+      RunError err(
+          where_eqs.empty() ? lang::SourceRange{} : eqs[static_cast<size_t>(where_eqs[0])].range,
+          fmt::format("the point solve failed at t = {}: {}", t, result.newton.message()));
+      for (int k : where_eqs)
+        err.notes.push_back({eqs[static_cast<size_t>(k)].range, "in this equation"});
+      throw err;
+    }
+    for (int s : unk) {
+      double v = y[static_cast<size_t>(s)];
+      if (static_cast<size_t>(s) >= n) {
+        model.vars[static_cast<size_t>(s) - n].deriv = v;
+      } else {
+        model.vars[static_cast<size_t>(s)].value = v;
+      }
+    }
+    return;
+  }
+}
+
+std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
+  std::vector<double> next(nvars(), -1.0);
+  for (const auto& b : bools) {
+    double v = 1.0;
+    if (b.value) {
+      EvalContext c =
+          right_limit ? EvalContext{model, &natives, t, false, nullptr, &slope_fn, true} : ctx();
+      v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
+    }
+    if (b.negate) v = 1.0 - v;
+    double& slot = next[static_cast<size_t>(b.var)];
+    if (b.initial) {
+      // As for reals, a declared initial value gives way to what the instant tells.
+      auto other = std::find_if(bools.begin(), bools.end(),
+                                [&](const BoolTell& o) { return o.var == b.var && !o.initial; });
+      if (other != bools.end()) continue;
+    }
+    if (slot >= 0 && slot != v) {
+      throw RunError(b.range, fmt::format("at t = {}: contradictory tells: bool {} is told both "
+                                          "true and false",
+                                          t, model.vars[static_cast<size_t>(b.var)].path));
+    }
+    slot = v;
+  }
+  return next;
+}
+
+void Engine::Impl::solve_instant() {
+  for (int iter = 0; iter < 50; ++iter) {
+    solve_reals();
+    std::vector<double> next = told_bool_values();
+    bool changed = false;
+    for (size_t i = 0; i < nvars(); ++i) {
+      Variable& v = model.vars[i];
+      if (v.type != lang::TypeKind::kBool) continue;
+      // Closed world: a plain bool that nothing tells is false; a discrete one keeps.
+      double want = next[i] >= 0 ? next[i] : (v.discrete ? v.left : 0.0);
+      if (want != v.value) {
+        v.value = want;
+        changed = true;
+      }
+    }
+    if (!changed) return;
+  }
+  throw RunError({}, fmt::format("at t = {}: boolean variables keep changing while the instant "
+                                 "is solved (a bool defined through its own negation?)",
+                                 t));
+}
+
+}  // namespace hcc::runtime

@@ -1,0 +1,485 @@
+// The interval phase: compiling and caching a mode's DAE, making the state consistent
+// with it (Newton repair), settling the plain bools and watchers on the right limit,
+// holding still states, and integrating to a root, a timer or the end.
+#include "runtime/engine_impl.h"
+
+namespace hcc::runtime {
+
+Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
+  // Lower into a scratch pool first to find the unknowns and a key for the cache.
+  size_t n = nvars();
+  std::set<int> mentioned;
+  std::vector<solver::ExprId> scratch;
+  for (const auto& q : parts.eqs) {
+    auto r = point_pool.sub(lower_point(*q.expr->a, *q.env, true),
+                            lower_point(*q.expr->b, *q.env, true));
+    scratch.push_back(r);
+    for (int s : solver::incidence(point_pool, r).vars) {
+      mentioned.insert(static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s);
+    }
+  }
+  std::set<int> derived;  // variables whose derivative an equation of the mode mentions
+  for (auto r : scratch) {
+    for (int s : solver::incidence(point_pool, r).vars) {
+      if (static_cast<size_t>(s) >= n) derived.insert(s - static_cast<int>(n));
+    }
+  }
+  std::vector<int> unknowns;
+  std::set<int> unknown_set;
+  for (int v : mentioned) {
+    const Variable& var = model.vars[static_cast<size_t>(v)];
+    if (var.discrete || var.type == lang::TypeKind::kBool) continue;
+    // A continuous variable whose derivative no active equation gives is held at its
+    // value for the interval (its motion was stopped, e.g. by `watching`).
+    if (var.has_derivative && !derived.count(v)) continue;
+    unknowns.push_back(v);
+    unknown_set.insert(v);
+  }
+  // Equations over held, discrete or bool variables only are constant during the
+  // interval: they must already hold (then they are dropped), else say which.
+  {
+    std::vector<double> y(2 * n);
+    for (size_t i = 0; i < n; ++i) {
+      y[i] = model.vars[i].value;
+      y[n + i] = model.vars[i].deriv;
+    }
+    std::vector<Equation> kept;
+    std::vector<solver::ExprId> kept_scratch;
+    for (size_t k = 0; k < parts.eqs.size(); ++k) {
+      bool has_unknown = false;
+      for (int s : solver::incidence(point_pool, scratch[k]).vars) {
+        int v = static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s;
+        if (unknown_set.count(v)) has_unknown = true;
+      }
+      if (has_unknown) {
+        kept.push_back(parts.eqs[k]);
+        kept_scratch.push_back(scratch[k]);
+        continue;
+      }
+      double r = solver::evaluate(point_pool, scratch[k],
+                                  solver::EvalPoint{y.data(), nullptr, nullptr, t});
+      if (std::abs(r) <= 1e-9) continue;
+      throw RunError(parts.eqs[k].range,
+                     fmt::format("this equation does not hold in the interval from t = {} "
+                                 "(residual {:.6g}): it mentions only discrete, bool or held "
+                                 "variables, which are constant during an interval; tell it "
+                                 "at an instant instead (in a when, every or method)",
+                                 t, r));
+    }
+    parts.eqs = std::move(kept);
+    scratch = std::move(kept_scratch);
+  }
+  std::string key;
+  for (auto r : scratch) key += fmt::format("{},", r.index);
+  key += "|";
+  for (int v : unknowns) key += fmt::format("{},", v);
+  key += "|";
+  for (const auto& a : parts.atoms) {
+    auto g = point_pool.sub(lower_point(*a.first->a, *a.second, true),
+                            lower_point(*a.first->b, *a.second, true));
+    key += fmt::format("{},", g.index);
+  }
+  auto it = modes.find(key);
+  if (it != modes.end()) {
+    it->second->atoms = parts.atoms;
+    it->second->envs = parts.envs;
+    return *it->second;
+  }
+  ++stats.modes_compiled;
+  auto mode = std::make_unique<Mode>();
+  mode->pool = std::make_unique<solver::ExprPool>();
+  mode->unknowns = unknowns;
+  mode->atoms = parts.atoms;
+  mode->envs = parts.envs;
+  std::map<int, int> slot;
+  for (size_t k = 0; k < unknowns.size(); ++k) slot[unknowns[k]] = static_cast<int>(k);
+  std::map<int, int> pslot;
+  auto& pool = *mode->pool;
+  auto value = [&](int v) {
+    auto s = slot.find(v);
+    if (s != slot.end()) return pool.var(s->second);
+    auto p = pslot.find(v);
+    if (p == pslot.end()) {
+      p = pslot.emplace(v, static_cast<int>(mode->params.size())).first;
+      mode->params.push_back(v);
+    }
+    return pool.param(p->second);
+  };
+  auto c = ctx();
+  LowerContext lc{pool,
+                  c,
+                  value,
+                  [&](int v) {
+                    auto s = slot.find(v);
+                    if (s == slot.end()) return pool.zero();  // a held variable
+                    return pool.der(s->second);
+                  },
+                  value,
+                  {}};
+  solver::DaeSystem sys;
+  for (const auto& q : parts.eqs) {
+    sys.residuals.push_back(pool.sub(lower(*q.expr->a, *q.env, lc), lower(*q.expr->b, *q.env, lc)));
+  }
+  for (const auto& a : parts.atoms) {
+    sys.roots.push_back(
+        pool.sub(lower(*a.first->a, *a.second, lc), lower(*a.first->b, *a.second, lc)));
+  }
+  if (unknowns.empty()) {
+    // Nothing to integrate: a clock variable carries IDA (and the roots) to the next event.
+    mode->unknowns.push_back(-1);
+    sys.residuals.push_back(pool.sub(pool.der(0), pool.one()));
+  }
+  if (sys.residuals.size() != mode->unknowns.size()) {
+    std::vector<std::vector<int>> inc;
+    for (auto r : sys.residuals) {
+      auto i = solver::incidence(pool, r);
+      std::vector<int> u = i.vars;
+      u.insert(u.end(), i.ders.begin(), i.ders.end());
+      inc.push_back(u);
+    }
+    auto sr = solver::analyze_structure(static_cast<int>(mode->unknowns.size()), inc);
+    std::vector<int> eq_idx = sys.residuals.size() > mode->unknowns.size()
+                                  ? sr.overdetermined_equations
+                                  : sr.underdetermined_equations;
+    std::vector<int> var_idx = sys.residuals.size() > mode->unknowns.size()
+                                   ? sr.overdetermined_variables
+                                   : sr.underdetermined_variables;
+    std::string names;
+    for (int k : var_idx)
+      names += (names.empty() ? "" : ", ") +
+               model.vars[static_cast<size_t>(mode->unknowns[static_cast<size_t>(k)])].path;
+    RunError err(parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range,
+                 fmt::format("{} system in the interval from t = {}: {} equations for {} "
+                             "unknowns (variables {{{}}})",
+                             sys.residuals.size() > mode->unknowns.size() ? "over-determined"
+                                                                          : "under-determined",
+                             t, sys.residuals.size(), mode->unknowns.size(), names));
+    for (int k : eq_idx) {
+      if (static_cast<size_t>(k) < parts.eqs.size())
+        err.notes.push_back({parts.eqs[static_cast<size_t>(k)].range, "equation involved"});
+    }
+    throw err;
+  }
+  // IDA handles index 1; a higher-index mode (a position constraint with no algebraic
+  // variable to absorb it, as in the plain Cartesian pendulum) is reported by name.
+  auto index = solver::check_structural_index(pool, sys.residuals);
+  if (!index.index_at_most_one) {
+    std::string names;
+    for (int k : index.variables) {
+      int v = mode->unknowns[static_cast<size_t>(k)];
+      if (v >= 0) names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
+    }
+    RunError err(
+        parts.eqs.empty()
+            ? lang::SourceRange{}
+            : parts.eqs[static_cast<size_t>(index.equations.empty() ? 0 : index.equations[0])]
+                  .range,
+        fmt::format("the equations of the interval from t = {} form a DAE of index "
+                    "2 or more (variables {{{}}}); not supported yet: index "
+                    "reduction. Differentiate the constraint (e.g. to the "
+                    "acceleration level) so each algebraic variable appears in an "
+                    "equation it can be solved from",
+                    t, names));
+    for (int k : index.equations) {
+      if (static_cast<size_t>(k) < parts.eqs.size())
+        err.notes.push_back({parts.eqs[static_cast<size_t>(k)].range, "equation involved"});
+    }
+    throw err;
+  }
+  mode->residuals = sys.residuals;
+  solver::IdaOptions io;
+  io.rtol = opt.rtol;
+  io.atol = {opt.atol};
+  mode->ida = std::make_unique<solver::IntervalSolver>(pool, sys, io, mode->params.size());
+  return *modes.emplace(key, std::move(mode)).first->second;
+}
+
+bool Engine::Impl::repair_with_newton(const ModeParts& parts, Mode& mode) {
+  size_t n = nvars();
+  std::vector<solver::ExprId> res;
+  for (const auto& q : parts.eqs) {
+    res.push_back(point_pool.sub(lower_point(*q.expr->a, *q.env, true),
+                                 lower_point(*q.expr->b, *q.env, true)));
+  }
+  const auto& differential = mode.ida->differential();
+  std::vector<int> unk;
+  for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+    int v = mode.unknowns[k];
+    if (v < 0) continue;
+    unk.push_back(k < differential.size() && differential[k] ? static_cast<int>(n) + v : v);
+  }
+  std::sort(unk.begin(), unk.end());
+  try {
+    solver::PointSolver ps(point_pool, res, unk);
+    std::vector<double> y(2 * n), left(n);
+    for (size_t i = 0; i < n; ++i) {
+      y[i] = model.vars[i].value;
+      y[n + i] = model.vars[i].deriv;
+      left[i] = model.vars[i].value;
+    }
+    if (!ps.solve(y.data(), nullptr, left.data(), t).ok()) return false;
+    for (int s : unk) {
+      if (static_cast<size_t>(s) >= n) {
+        model.vars[static_cast<size_t>(s) - n].deriv = y[static_cast<size_t>(s)];
+      } else {
+        model.vars[static_cast<size_t>(s)].value = y[static_cast<size_t>(s)];
+      }
+    }
+    return true;
+  } catch (const solver::StructureError&) {
+    return false;
+  }
+}
+
+void Engine::Impl::collect_settled(ModeParts& parts) {
+  for (int pass = 0;; ++pass) {
+    parts = ModeParts{};
+    for (const auto& p : persistent) {
+      if (alive(p.job.scope)) collect(p.job, parts);
+    }
+    bools.clear();
+    for (const auto& [e, env] : parts.bool_tells) bool_tell(*e, env, false);
+    std::vector<double> next = told_bool_values(true);
+    bool changed = false;
+    for (size_t i = 0; i < nvars(); ++i) {
+      Variable& v = model.vars[i];
+      if (v.type != lang::TypeKind::kBool || v.discrete) continue;
+      double want = next[i] >= 0 ? next[i] : 0.0;
+      if (want != v.value) {
+        v.value = want;
+        v.left = want;
+        changed = true;
+      }
+    }
+    if (!changed) {
+      hold_still_states(parts);
+      return;
+    }
+    if (pass > kMaxSettleRounds)
+      throw RunError(
+          {}, fmt::format("at t = {}: boolean variables do not settle at the start of the interval",
+                          t));
+  }
+}
+
+void Engine::Impl::hold_still_states(const ModeParts& parts) {
+  std::set<int> moving;
+  std::function<void(const Expr&, const Env&)> walk = [&](const Expr& e, const Env& env) {
+    if (e.kind == ExprKind::kDerivative) {
+      auto c = ctx();
+      try {
+        Ref r = resolve(*e.a, env, c);
+        if (r.kind == Ref::kVar) moving.insert(r.var);
+      } catch (const RunError&) {
+      }
+      return;
+    }
+    for (const auto* x : {e.a.get(), e.b.get(), e.c.get()}) {
+      if (x) walk(*x, env);
+    }
+    for (const auto& a : e.args) walk(*a.value, env);
+  };
+  for (const auto& q : parts.eqs) walk(*q.expr, *q.env);
+  for (size_t i = 0; i < nvars(); ++i) {
+    Variable& v = model.vars[i];
+    if (v.has_derivative && !moving.count(static_cast<int>(i))) v.deriv = 0.0;
+  }
+}
+
+std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
+  ++stats.intervals;
+  for (auto& v : model.vars) v.left = v.value;
+  // Closed world within the interval too: a plain bool holds only while an active
+  // agent tells it. Collect, set the bools, and collect again until they settle. Then the
+  // watchers are judged on this right limit: a `watching` whose condition holds aborts
+  // its body (and the interval is collected again without it); a `when` or `every`
+  // whose condition is false at the instant and true here fires at an instant of its own
+  // at t+ (edge_after), before any time passes.
+  ModeParts parts;
+  for (int round = 0;; ++round) {
+    if (round > kMaxSettleRounds)
+      throw RunError({}, fmt::format("at t = {}: the watchers do not settle at the start of "
+                                     "the interval",
+                                     t));
+    collect_settled(parts);
+    bool aborted = false;
+    for (auto& w : watchers) {
+      if (w.kind != Watcher::kWatching || w.done || !alive(w.scope)) continue;
+      if (guard_right(*w.cond, *w.env)) {
+        w.target->aborted = true;
+        w.done = true;
+        aborted = true;
+      }
+    }
+    if (!aborted) break;
+  }
+  bool edge = false;
+  for (auto& w : watchers) {
+    if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
+    bool right = guard_right(*w.cond, *w.env);
+    if (right && !w.at_instant && !w.fired_now) {
+      w.pending = true;
+      edge = true;
+    }
+    if (w.kind == Watcher::kEvery) w.last = right;
+  }
+  std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
+  if (edge) {
+    edge_after = true;
+    return {};
+  }
+  for (const auto& w : watchers) {
+    if (alive(w.scope) && !w.done) {
+      parts.envs.push_back(w.env);
+      for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
+    }
+  }
+  zero_atoms.clear();
+  Mode& mode = mode_for(parts);
+  std::vector<double> p(mode.params.size()), y(mode.unknowns.size()), yp(mode.unknowns.size());
+  for (size_t k = 0; k < mode.params.size(); ++k)
+    p[k] = model.vars[static_cast<size_t>(mode.params[k])].value;
+  for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+    int v = mode.unknowns[k];
+    y[k] = v < 0 ? t : model.vars[static_cast<size_t>(v)].value;
+    yp[k] = v < 0 ? 1.0 : model.vars[static_cast<size_t>(v)].deriv;
+  }
+  auto& ida = *mode.ida;
+  ida.set_params(p);
+  auto copy_back = [&]() {
+    auto yy = ida.y();
+    auto yyp = ida.yp();
+    for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+      int v = mode.unknowns[k];
+      if (v < 0) continue;
+      model.vars[static_cast<size_t>(v)].value = yy[k];
+      model.vars[static_cast<size_t>(v)].deriv = yyp[k];
+    }
+  };
+  ida.init(t, y, yp);
+  // The interval's mode can differ from the point's (a plain bool no longer told, a guard
+  // judged on the right limit): then (y, y') is not consistent and IDA must repair it.
+  {
+    double worst = 0.0;
+    solver::EvalPoint at{y.data(), yp.data(), p.data(), t};
+    for (auto r : mode.residuals)
+      worst = std::max(worst, std::abs(solver::evaluate(*mode.pool, r, at)));
+    if (!(worst <= 1e-9)) {
+      try {
+        ida.calc_ic(std::min(stop, t + opt.dt));
+        copy_back();
+      } catch (const solver::IdaError&) {
+        // IDACalcIC gives up on some mode changes (a singular iteration matrix at the
+        // switch); the engine's own Newton over the mode's equations, with the
+        // differential variables fixed, usually succeeds. If not, report IDA's error.
+        if (!repair_with_newton(parts, mode)) throw;
+        for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+          int v = mode.unknowns[k];
+          if (v < 0) continue;
+          y[k] = model.vars[static_cast<size_t>(v)].value;
+          yp[k] = model.vars[static_cast<size_t>(v)].deriv;
+        }
+        ida.init(t, y, yp);
+      }
+    }
+  }
+  ida.set_stop_time(stop);
+
+  // Root filter. An atom that starts on its boundary (a guard that just fired: y = 0
+  // after a bounce) can sit a rounding error on the wrong side of it (y = -1e-16, moving
+  // up); IDA then reports a crossing right after the start that is only the value
+  // catching up with its right limit. Such a root is ignored when all of these hold: the
+  // atom starts on its boundary (on_boundary), moving towards the other side, and the
+  // root comes within kCatchUpTime of the start. Any other root is real (the sawtooth's
+  // `c >= 0.5` starts at c - 0.5 = -0.5: its next root is a real event).
+  const double t0 = t;
+  std::vector<int> catch_up(mode.atoms.size(), 0);
+  for (size_t k = 0; k < mode.atoms.size(); ++k) {
+    EvalContext c{model, &natives, t, false, nullptr, nullptr};
+    const Expr& a = *mode.atoms[k].first;
+    double lhs = eval(*a.a, *mode.atoms[k].second, c);
+    double rhs = eval(*a.b, *mode.atoms[k].second, c);
+    double g0 = lhs - rhs;
+    if (g0 == 0.0 || std::abs(g0) > kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs)))
+      continue;
+    double s0 = slope(a, *mode.atoms[k].second);
+    if (on_boundary(lhs, rhs, s0, t) && s0 != 0.0 && (g0 < 0) != (s0 < 0)) {
+      catch_up[k] = s0 > 0 ? 1 : -1;
+    }
+  }
+  const double catch_up_until = t0 + kCatchUpTime * (1.0 + std::abs(t0));
+  std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction
+  try {
+    while (true) {
+      double tout = std::min(output_time(output_k), stop);
+      if (tout - t <= kSameTime * std::max(1.0, std::abs(t))) {
+        // Within rounding of an output time (or of the stop): that row is this one.
+        if (tout >= stop) {
+          t = stop;
+          break;
+        }
+        rec.row(t, model, false);
+        ++output_k;
+        continue;
+      }
+      auto r = ida.advance(tout);
+      copy_back();
+      t = ida.t();
+      if (r.outcome == solver::StepOutcome::kRoot) {
+        bool real = false;
+        for (size_t k = 0; k < r.roots.size(); ++k) {
+          if (r.roots[k] == 0) continue;
+          if (catch_up[k] != 0 && r.roots[k] == catch_up[k] && t <= catch_up_until) {
+            catch_up[k] = 0;
+            continue;
+          }
+          catch_up[k] = 0;
+          fired[mode.atoms[k]] = r.roots[k];
+          real = true;
+        }
+        if (real) {
+          add_simultaneous_roots(mode, fired);
+          break;
+        }
+        if (t < tout) continue;  // only catch-up roots: go on to the output time
+      }
+      if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
+        t = stop;
+        break;
+      }
+      rec.row(t, model, false);
+      ++output_k;
+    }
+  } catch (const solver::IdaError& e) {
+    auto s = ida.stats();
+    stats.ida_steps += s.steps;
+    stats.residual_evals += s.residual_evals;
+    std::string names;
+    size_t listed = 0;
+    for (int v : mode.unknowns) {
+      if (v < 0) continue;
+      if (listed++ == 12) {
+        names += fmt::format(", ... ({} in all)", mode.unknowns.size());
+        break;
+      }
+      names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
+    }
+    RunError err(parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range,
+                 fmt::format("the interval solve failed at t = {} ({}; unknowns {{{}}})", e.time(),
+                             e.what(), names));
+    for (size_t k = 0; k < parts.eqs.size() && k < kMaxNotes; ++k) {
+      err.notes.push_back({parts.eqs[k].range, "equation of this mode"});
+    }
+    if (parts.eqs.size() > kMaxNotes) {
+      err.notes.push_back({parts.eqs[kMaxNotes].range,
+                           fmt::format("... and {} more equations", parts.eqs.size() - kMaxNotes)});
+    }
+    throw err;
+  }
+  auto s = ida.stats();
+  stats.ida_steps += s.steps;
+  stats.residual_evals += s.residual_evals;
+  return fired;
+}
+
+}  // namespace hcc::runtime

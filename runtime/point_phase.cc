@@ -1,0 +1,499 @@
+// The point phase: one attempt at an instant to its fixed point, what the bodies still
+// pending could tell (settledness of guards), and the search over the defaults' choices
+// (Default cc) that replays the instant from a snapshot; the instant for edges at t+.
+#include "runtime/engine_impl.h"
+
+namespace hcc::runtime {
+
+const std::pair<bool, std::set<int>>& Engine::Impl::tells_of(const Node* body, const EnvPtr& env) {
+  auto key = std::make_pair(body, env.get());
+  auto it = tells_cache.find(key);
+  if (it != tells_cache.end()) return it->second;
+  std::set<int> vars;
+  bool known = body_tells(*body, env, vars);
+  return tells_cache.emplace(key, std::make_pair(known, std::move(vars))).first->second;
+}
+
+Engine::Impl::PendingTells Engine::Impl::pending_tells() {
+  struct Candidate {
+    const Node* body;
+    EnvPtr env;
+    const Expr* guard;
+    bool enabled;
+  };
+  std::vector<Candidate> cands;
+  for (const auto& a : asks) {
+    if (a.fired || a.default_fired || a.skipped) continue;
+    auto c = ctx();
+    bool holds = eval_bool(*a.node->expr, *a.env, c);
+    if (a.node->kind == NodeKind::kIf)
+      cands.push_back({a.node->body.get(), a.env, a.node->expr.get(), holds});
+    const Node* d =
+        a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
+    if (d) cands.push_back({d, a.env, a.node->expr.get(), !holds});
+  }
+  for (const auto& w : watchers) {
+    if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
+    auto c = ctx();
+    bool ready =
+        w.pending || (eval_bool(*w.cond, *w.env, c) && (w.kind == Watcher::kWhen || !w.last));
+    cands.push_back({w.body, w.env, w.cond, ready});
+  }
+  PendingTells p;
+  std::set<int> told;
+  bool any_unknown = false;
+  std::vector<bool> added(cands.size(), false);
+  auto add = [&](size_t k) {
+    added[k] = true;
+    const auto& [known, vars] = tells_of(cands[k].body, cands[k].env);
+    if (!known) {
+      p.unknown.push_back(cands[k].body);
+      any_unknown = true;
+    }
+    for (int v : vars) {
+      p.by_var[v].push_back(cands[k].body);
+      told.insert(v);
+    }
+  };
+  for (size_t k = 0; k < cands.size(); ++k) {
+    if (cands[k].enabled) add(k);
+  }
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (size_t k = 0; k < cands.size(); ++k) {
+      if (added[k]) continue;
+      std::set<int> reads;
+      bool known = mentioned_vars(*cands[k].guard, *cands[k].env, reads);
+      bool meets = any_unknown || (!known && !told.empty());
+      for (int v : reads) meets = meets || told.count(v) > 0;
+      if (!meets) continue;
+      add(k);
+      grew = true;
+    }
+  }
+  return p;
+}
+
+bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
+                           std::initializer_list<const Node*> own, const PendingTells& p) {
+  auto is_own = [&](const Node* b) { return std::find(own.begin(), own.end(), b) != own.end(); };
+  for (const Node* b : p.unknown) {
+    if (!is_own(b)) return false;
+  }
+  std::set<int> reads;
+  if (!mentioned_vars(guard, *env, reads)) return p.unknown.empty() && p.by_var.empty();
+  for (int v : reads) {
+    auto it = p.by_var.find(v);
+    if (it == p.by_var.end()) continue;
+    for (const Node* b : it->second) {
+      if (!is_own(b)) return false;
+    }
+  }
+  return true;
+}
+
+bool Engine::Impl::can_default(const PendingTells&) {
+  for (auto& a : asks) {
+    bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
+    if (!has_default || a.fired || a.default_fired || a.skipped) continue;
+    auto c = ctx();
+    if (!eval_bool(*a.node->expr, *a.env, c)) return true;
+  }
+  return false;
+}
+
+void Engine::Impl::attempt_instant(const std::vector<Job>& due,
+                                   const std::vector<Equation>& extra) {
+  tells_cache.clear();
+  calls_this_instant = 0;
+  eqs.clear();
+  bools.clear();
+  asks.clear();
+  calls.clear();
+  prints.clear();
+  for (const auto& q : extra) {
+    if (model.vars[static_cast<size_t>(q.init_var)].type == lang::TypeKind::kBool) {
+      bools.push_back({q.init_var, q.expr, false, q.env, q.range, true});
+    } else {
+      eqs.push_back(q);
+    }
+  }
+  for (const auto& j : due) {
+    if (alive(j.scope)) expand(j);
+  }
+  for (int guard = 0;; ++guard) {
+    if (guard > 100000)
+      throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
+    solve_instant();
+    bool progress = false;
+    for (size_t i = 0; i < calls.size(); ++i) {
+      if (calls[i].done) continue;
+      calls[i].done = true;
+      Call copy = calls[i];
+      fire_call(copy);
+      progress = true;
+    }
+    // Re-solve before judging guards: a call may have told what they read.
+    if (progress) continue;
+    // Asks and watchers whose guards hold fire one at a time (re-solving in between),
+    // settled ones first: a guard is settled when no body still pending at this instant
+    // (another ask's, a watcher's, a default's) could tell a variable it reads. So
+    // `if m == 0 then ...` waits for a `when ... do m = 1` that fires at the same instant,
+    // and the result does not depend on the order of the agents. When only unsettled
+    // ones are left, the first that holds fires (a cycle the analysis cannot order).
+    PendingTells pending = pending_tells();
+    for (int pass = 0; pass < 2 && !progress; ++pass) {
+      bool settled_only = pass == 0;
+      for (size_t i = 0; i < asks.size() && !progress; ++i) {
+        if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
+          continue;
+        auto c = ctx();
+        if (!eval_bool(*asks[i].node->expr, *asks[i].env, c)) continue;
+        if (settled_only &&
+            !settled(*asks[i].node->expr, asks[i].env,
+                     {asks[i].node->body.get(), asks[i].node->else_body.get()}, pending))
+          continue;
+        asks[i].fired = true;
+        recent_guards.push_back(asks[i].node->expr->range);
+        Ask copy = asks[i];
+        expand({copy.node->body.get(), copy.env, copy.scope});
+        progress = true;  // re-solve before judging the next guard: this body may change it
+      }
+      for (size_t i = 0; i < watchers.size() && !progress; ++i) {
+        Watcher& w = watchers[i];
+        if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
+        auto c = ctx();
+        bool now = w.pending || eval_bool(*w.cond, *w.env, c);
+        if (!(now && (w.pending || w.kind == Watcher::kWhen || !w.last))) continue;
+        if (settled_only && !w.pending && !settled(*w.cond, w.env, {w.body, nullptr}, pending))
+          continue;
+        w.pending = false;
+        w.fired_now = true;
+        if (w.kind == Watcher::kWhen) w.done = true;
+        recent_guards.push_back(w.cond->range);
+        Job body{w.body, w.env, w.scope};
+        expand(body);
+        progress = true;
+      }
+      if (settled_only && !progress && can_default(pending)) break;  // defaults first
+    }
+    if (progress) continue;
+    for (size_t i = 0; i < asks.size(); ++i) {
+      Ask& a = asks[i];
+      bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
+      if (!has_default || a.fired || a.default_fired || a.skipped) continue;
+      auto c = ctx();
+      if (!eval_bool(*a.node->expr, *a.env, c)) {
+        if (!decide_default(a)) {
+          a.skipped = true;  // assumed to hold at quiescence (checked below)
+          progress = true;
+          break;
+        }
+        a.default_fired = true;
+        const Node* body =
+            a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
+        Ask copy = a;
+        expand({body, copy.env, copy.scope});
+        progress = true;
+        break;  // one default at a time, then back to the asks
+      }
+    }
+    if (!progress) break;
+  }
+  if (incomplete) throw *incomplete;
+  for (const auto& a : asks) {
+    auto c = ctx();
+    bool holds = eval_bool(*a.node->expr, *a.env, c);
+    if (a.default_fired && holds) {
+      throw RunError(a.node->expr->range,
+                     fmt::format("paradox at t = {}: the default of this condition fired because "
+                                 "it did not hold, and then it held",
+                                 t));
+    }
+    if (a.skipped && !holds) {
+      throw RunError(a.node->expr->range,
+                     fmt::format("paradox at t = {}: this condition was assumed to hold (so its "
+                                 "default did not fire), and then it did not",
+                                 t));
+    }
+  }
+}
+
+Engine::Impl::InstantSnapshot Engine::Impl::snapshot() const {
+  return {persistent,          watchers, timers, model.vars, child_envs, local_counter,
+          recent_guards.size()};
+}
+
+void Engine::Impl::restore(const InstantSnapshot& s) {
+  persistent = s.persistent;
+  watchers = s.watchers;
+  timers = s.timers;
+  model.vars = s.vars;
+  child_envs = s.child_envs;
+  local_counter = s.local_counter;
+  if (recent_guards.size() > s.recent_guards) recent_guards.resize(s.recent_guards);
+}
+
+bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& vars_out) {
+  auto c = ctx();
+  switch (e.kind) {
+    case ExprKind::kName:
+    case ExprKind::kMember: {
+      try {
+        Ref r = resolve(e, env, c);
+        if (r.kind == Ref::kVar) vars_out.insert(r.var);
+        if (r.kind == Ref::kVarArray && r.binding)
+          vars_out.insert(r.binding->vars.begin(), r.binding->vars.end());
+        if (r.kind == Ref::kVar || r.kind == Ref::kVarArray || r.kind == Ref::kConst ||
+            r.kind == Ref::kTime || r.kind == Ref::kObject)
+          return e.kind == ExprKind::kName || mentioned_vars(*e.a, env, vars_out);
+      } catch (const RunError&) {
+      }
+      return e.kind == ExprKind::kName && e.text == "time";
+    }
+    case ExprKind::kIndex: {
+      try {
+        Ref base = resolve(*e.a, env, c);
+        if (base.kind == Ref::kVarArray && base.binding) {
+          vars_out.insert(base.binding->vars.begin(), base.binding->vars.end());
+          return mentioned_vars(*e.b, env, vars_out);
+        }
+      } catch (const RunError&) {
+      }
+      return false;
+    }
+    case ExprKind::kCall:
+      if (e.a->kind == ExprKind::kName && e.a->text == "prev") return true;
+      break;
+    case ExprKind::kSum:
+      return false;
+    case ExprKind::kDerivative:
+      return true;  // x' is not x: telling x' = v leaves x as it is at the instant
+    default:
+      break;
+  }
+  bool known = true;
+  for (const auto* x : {e.a.get(), e.b.get(), e.c.get()}) {
+    if (x && !(e.kind == ExprKind::kCall && x == e.a.get()))
+      known = mentioned_vars(*x, env, vars_out) && known;
+  }
+  for (const auto& arg : e.args) known = mentioned_vars(*arg.value, env, vars_out) && known;
+  return known;
+}
+
+bool Engine::Impl::body_tells(const Node& n, const EnvPtr& env, std::set<int>& vars_out,
+                              int depth) {
+  constexpr int kMaxCallDepth = 16;
+  if (depth > kMaxCallDepth) return false;
+  auto scratch = [&](const std::string& name) {
+    auto e = std::make_shared<Env>();
+    e->self = env->self;
+    e->parent = env;
+    e->locals[name] = Binding::constant(0.0);  // fresh locals and indexes: not variables
+    return e;
+  };
+  switch (n.kind) {
+    case NodeKind::kTell: {
+      const Expr& e = *n.expr;
+      if (e.kind != ExprKind::kCall) {
+        // An equation can change any real it mentions; a bool only through a bool tell.
+        std::set<int> mentioned;
+        bool known = mentioned_vars(e, *env, mentioned);
+        bool bool_tell = !is_equation(e, *env);
+        for (int v : mentioned) {
+          if (bool_tell || model.vars[static_cast<size_t>(v)].type != lang::TypeKind::kBool)
+            vars_out.insert(v);
+        }
+        return known;
+      }
+      if (e.a->kind == ExprKind::kName && (e.a->text == "print" || e.a->text == "error"))
+        return true;
+      auto c = ctx();
+      Ref m;
+      try {
+        m = resolve(*e.a, *env, c);
+      } catch (const RunError&) {
+        return false;
+      }
+      if (m.kind != Ref::kMethod || m.binding == nullptr || m.binding->node == nullptr)
+        return false;
+      const Node& method = *m.binding->node;
+      auto menv = std::make_shared<Env>();
+      menv->self = m.object;
+      for (const auto& p : method.params) menv->locals[p.name] = Binding::constant(0.0);
+      return body_tells(*method.block, menv, vars_out, depth + 1);
+    }
+    case NodeKind::kNew: {
+      EnvPtr cur = env;
+      for (const auto& d : n.declarators) {
+        auto e = std::make_shared<Env>();
+        e->self = cur->self;
+        e->parent = cur;
+        e->locals[d.name] = Binding::constant(0.0);
+        cur = e;
+      }
+      return body_tells(*n.body, cur, vars_out, depth);
+    }
+    case NodeKind::kForall:
+      return body_tells(*n.body, scratch(n.name), vars_out, depth);
+    default:
+      break;
+  }
+  bool known = true;
+  for (const auto& i : n.items) known = body_tells(*i, env, vars_out, depth) && known;
+  if (n.body) known = body_tells(*n.body, env, vars_out, depth) && known;
+  if (n.else_body) known = body_tells(*n.else_body, env, vars_out, depth) && known;
+  return known;
+}
+
+bool Engine::Impl::guard_could_change(const Ask& a) {
+  return !settled(*a.node->expr, a.env, {a.node->body.get(), a.node->else_body.get()},
+                  pending_tells());
+}
+
+bool Engine::Impl::decide_default(const Ask& a) {
+  size_t k = decisions_made.size();
+  bool fire = true;
+  if (decisions_given != nullptr && k < decisions_given->size()) {
+    fire = (*decisions_given)[k].fire;
+  }
+  decisions_made.push_back({a.node, a.env.get(), fire, fire && guard_could_change(a)});
+  return fire;
+}
+
+void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
+                               const std::vector<Equation>& extra) {
+  ++stats.point_phases;
+  check_zeno();
+  for (auto& v : model.vars) v.left = v.value;
+  first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
+  rec.row(t, model, true);
+  for (auto& p : persistent) {
+    if (p.since < stats.point_phases && alive(p.job.scope)) due.push_back(p.job);
+  }
+  std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
+  drop_dead_child_envs();
+  for (auto& w : watchers) w.fired_now = false;
+
+  InstantSnapshot start = snapshot();
+  std::vector<DefaultDecision> given;
+  struct Found {
+    std::vector<DefaultDecision> decisions;
+    std::vector<double> values;
+  };
+  std::vector<Found> found;
+  std::optional<RunError> first_error;
+  int attempts = 0;
+  bool last_stands = false;  // the state now is that of found[0]
+  while (true) {
+    if (attempts > 0) restore(start);
+    ++attempts;
+    ++stats.instant_attempts;
+    decisions_made.clear();
+    decisions_given = &given;
+    bool consistent = false;
+    try {
+      attempt_instant(due, extra);
+      consistent = true;
+    } catch (const RunError& e) {
+      if (!first_error) first_error = e;
+    }
+    decisions_given = nullptr;
+    last_stands = false;
+    if (consistent) {
+      std::vector<double> values;
+      for (const auto& v : model.vars) values.push_back(v.value);
+      bool same = false;
+      for (const auto& f : found) same = same || f.values == values;
+      if (!same) found.push_back({decisions_made, std::move(values)});
+      last_stands =
+          found[0].values.size() == nvars() &&
+          std::equal(found[0].values.begin(), found[0].values.end(), model.vars.begin(),
+                     model.vars.end(), [](double x, const Variable& v) { return x == v.value; });
+    }
+    // The next choice, depth first: the last decision that fired and can be skipped is
+    // skipped, and everything after it decided afresh.
+    std::vector<DefaultDecision> next = decisions_made;
+    while (!next.empty() && !(next.back().fire && next.back().can_skip)) next.pop_back();
+    if (next.empty() || found.size() > 1) break;
+    if (attempts >= kMaxDefaultAttempts) {
+      throw RunError(next.back().node->expr->range,
+                     fmt::format("at t = {}: the defaults of this instant have more than {} "
+                                 "combinations to search; not supported yet: a model whose "
+                                 "defaults depend on each other this much",
+                                 t, kMaxDefaultAttempts));
+    }
+    next.back().fire = false;
+    given = std::move(next);
+  }
+  if (found.size() > 1) {
+    RunError err(
+        found[0].decisions.empty() ? lang::SourceRange{} : found[0].decisions[0].node->expr->range,
+        fmt::format("at t = {}: the defaults of this instant allow more than one "
+                    "consistent outcome, so the model does not say what happens",
+                    t));
+    for (size_t k = 0; k < 2; ++k) {
+      for (const auto& d : found[k].decisions) {
+        err.notes.push_back(
+            {d.node->expr->range, fmt::format("outcome {}: {}", k + 1,
+                                              d.fire ? "this condition does not hold, so its "
+                                                       "default fires"
+                                                     : "this condition holds")});
+      }
+    }
+    throw err;
+  }
+  if (found.empty()) {
+    if (first_error) throw *first_error;
+    throw RunError({}, fmt::format("at t = {}: no consistent choice of defaults", t));
+  }
+  if (!last_stands) {
+    // The last attempt is not the one that stands: replay the one that does.
+    restore(start);
+    given = found[0].decisions;
+    decisions_made.clear();
+    decisions_given = &given;
+    attempt_instant(due, extra);
+    decisions_given = nullptr;
+  }
+  for (const auto& p : prints) do_print(p);
+  // Watchers are judged at the instant here, and on its right limit at the start of the
+  // next interval (interval_phase; docs/semantics.md, "Edges").
+  for (auto& w : watchers) {
+    if (!alive(w.scope) || w.done) continue;
+    auto c = ctx();
+    w.at_instant = eval_bool(*w.cond, *w.env, c);
+    if (w.kind == Watcher::kWatching && w.at_instant) {
+      w.target->aborted = true;
+      w.done = true;
+    }
+  }
+  std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
+  zero_atoms.clear();
+  std::vector<int> changed;
+  for (size_t i = 0; i < nvars(); ++i) {
+    if (!model.vars[i].local && model.vars[i].value != model.vars[i].left) {
+      changed.push_back(static_cast<int>(i));
+    }
+  }
+  rec.event(t, cause, changed, model);
+  rec.row(t, model, false);
+  advance_output_past(t);  // the point's rows stand for an output time that falls on it
+}
+
+void Engine::Impl::edge_instant() {
+  std::string cause = "right limit of";
+  for (const auto& w : watchers) {
+    if (w.pending) cause += " " + where(w.cond->range);
+  }
+  right_limit_instant = true;
+  try {
+    point_phase({}, cause);
+  } catch (...) {
+    right_limit_instant = false;
+    throw;
+  }
+  right_limit_instant = false;
+}
+
+}  // namespace hcc::runtime
