@@ -1653,7 +1653,7 @@ class Checker {
   }
 
   Val symbol_value(const Symbol& s, const Expr& e) {
-    resolved_[&e] = &s;
+    resolved_.insert_or_assign(&e, s);
     switch (s.kind) {
       case SymbolKind::kParam:
       case SymbolKind::kLoopIndex:
@@ -1764,7 +1764,10 @@ class Checker {
                             *k, base.type.size, base.type.size == 1 ? "" : "s", base.type.size - 1)
               : fmt::format("index {} is out of range: indexes start at 0", *k));
     }
-    if (auto it = resolved_.find(e.a.get()); it != resolved_.end()) resolved_[&e] = it->second;
+    if (auto it = resolved_.find(e.a.get()); it != resolved_.end()) {
+      Symbol copy = it->second;
+      resolved_.insert_or_assign(&e, std::move(copy));
+    }
     return {base.type.element_type(), base.variable || i.variable};
   }
 
@@ -1774,7 +1777,7 @@ class Checker {
       return nullptr;
     }
     auto it = resolved_.find(&e);
-    return it == resolved_.end() ? nullptr : it->second;
+    return it == resolved_.end() ? nullptr : &it->second;
   }
 
   Val derivative(const Expr& e) {
@@ -2204,7 +2207,10 @@ class Checker {
   bool nesting_reported_ = false;
   std::vector<const SymbolTable*> scopes_;
   std::unordered_map<const Param*, Type> param_types_;
-  std::unordered_map<const Expr*, const Symbol*> resolved_;
+  // What each name use resolved to, by value: the scope tables that held the symbols
+  // (parameters, locals) are gone by the time later passes ask (a function's body is read
+  // again when it is called from a guard).
+  std::unordered_map<const Expr*, Symbol> resolved_;
   std::unordered_map<const Node*, std::optional<Type>> function_types_;
   std::unordered_map<const Expr*, const Symbol*> called_;  // calls of user functions
   std::unordered_map<const Node*, bool> function_reads_;   // body reads a variable

@@ -13,9 +13,7 @@ class Freezer {
     shifted_.assign(at.y.begin(), at.y.end());
     h_ = 1e-7 * (1.0 + std::abs(at.t));
     for (std::size_t i = 0; i < shifted_.size(); ++i) {
-      double r = i < at.rate_of_var.size() ? at.rate_of_var[i]
-                 : i < at.yp.size()        ? at.yp[i]
-                                           : 0.0;
+      double r = i < at.rate_of_var.size() ? at.rate_of_var[i] : i < at.yp.size() ? at.yp[i] : 0.0;
       shifted_[i] += h_ * r;
     }
   }

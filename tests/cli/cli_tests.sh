@@ -125,7 +125,7 @@ case_write_file_too_large() {
   (
     trap '' XFSZ
     ulimit -f 8
-    exec "$HCC" run ev.hcc --until 100 --dt 10 --out small.csv --events big.csv 2>err.txt
+    exec "$HCC" run ev.hcc --until 100 --dt 10 --out /dev/null --events big.csv 2>err.txt
   )
   got=$?
   [ $got -eq 74 ] || fail "file size limit on the events log: exit $got, expected 74"

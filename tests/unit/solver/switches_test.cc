@@ -31,10 +31,10 @@ TEST(Switches, OnTheSwitchTheBranchIsTheOneItMovesInto) {
   ExprId x = pool.var(0);
   ExprId e = pool.unary(Op::kAbs, x);
   std::vector<double> y{0.0}, rising{1.0}, falling{-1.0};
-  auto up = freeze_switches(pool, std::span<const ExprId>(&e, 1),
-                            SwitchPoint{y, rising, {}, 0.0, {}});
-  auto down = freeze_switches(pool, std::span<const ExprId>(&e, 1),
-                              SwitchPoint{y, falling, {}, 0.0, {}});
+  auto up =
+      freeze_switches(pool, std::span<const ExprId>(&e, 1), SwitchPoint{y, rising, {}, 0.0, {}});
+  auto down =
+      freeze_switches(pool, std::span<const ExprId>(&e, 1), SwitchPoint{y, falling, {}, 0.0, {}});
   EXPECT_DOUBLE_EQ(at(pool, up.exprs[0], {0.5}), 0.5);
   EXPECT_DOUBLE_EQ(at(pool, down.exprs[0], {-0.5}), 0.5);
 }
