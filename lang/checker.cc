@@ -1349,10 +1349,11 @@ class Checker {
         bool local = false;
         if (owner != nullptr) {
           auto it = owner->members.find(s->name);
-          local = s->owner == owner && it != owner->members.end() && &it->second == s;
+          local = s->owner == owner && it != owner->members.end() &&
+                  it->second.declarator == s->declarator;
         } else {
           auto it = result_.globals.find(s->name);
-          local = it != result_.globals.end() && &it->second == s;
+          local = it != result_.globals.end() && it->second.declarator == s->declarator;
         }
         if (!local) return false;
         out.insert(s->name);
