@@ -33,10 +33,24 @@ void Engine::Impl::run() {
     if (stop - t <= 1e-14 * std::max(1.0, std::abs(t))) {
       t = stop;
     } else {
+      double t_before = t;
       fired = interval_phase(stop);
       if (edge_after) {
         edge_after = false;
         edge_instant();
+        continue;
+      }
+      if (switched && fired.empty()) {
+        // A discontinuity, not an event: the next interval starts on the new branch.
+        switch_restarts_here =
+            t - t_before <= kSameTime * std::max(1.0, std::abs(t)) ? switch_restarts_here + 1 : 0;
+        if (switch_restarts_here > kMaxSwitchRestarts) {
+          throw RunError({}, fmt::format("at t = {}: a function with a kink or a jump (abs, "
+                                         "min, max, sign, floor, a comparison or ?:) switches "
+                                         "back and forth without time advancing (a sliding "
+                                         "mode); not supported yet",
+                                         t));
+        }
         continue;
       }
     }

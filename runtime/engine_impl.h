@@ -118,6 +118,8 @@ constexpr size_t kMaxNotes = 8;
 // Method calls at one instant: a fleet of a hundred rovers takes a few hundred; past this a
 // method calls itself without letting time pass (`method go() { go() }`).
 constexpr long kMaxCallsPerInstant = 100000;
+// Restarts at a discontinuity without time advancing before the run stops (a sliding mode).
+constexpr int kMaxSwitchRestarts = 50;
 // Rounds to settle the plain bools, and the watchers, at the start of an interval.
 constexpr int kMaxSettleRounds = 20;
 // The search over the defaults of one instant (point_phase) stops after this many attempts:
@@ -163,8 +165,15 @@ struct Engine::Impl {
     std::vector<Atom> atoms;    // root function k is atom k
     std::vector<EnvPtr> envs;   // the environments of the atoms, kept alive
     std::vector<solver::ExprId> residuals;
+    size_t switches = 0;  // root functions atoms.size() .. + switches: discontinuities
+    std::vector<solver::ExprId> switch_roots;
   };
   std::map<std::string, std::unique_ptr<Mode>> modes;
+  // The last interval ended at a discontinuity (a switch root), not at an event: the next
+  // one starts at once, with no instant. Counted to stop a switch that flips back and forth
+  // without time advancing (a sliding mode).
+  bool switched = false;
+  int switch_restarts_here = 0;
 
   // Per-instant state.
   std::vector<Equation> eqs;

@@ -2,6 +2,7 @@
 // with it (Newton repair), settling the plain bools and watchers on the right limit,
 // holding still states, and integrating to a root, a timer or the end.
 #include "runtime/engine_impl.h"
+#include "solver/switches.h"
 
 namespace hcc::runtime {
 
@@ -69,6 +70,19 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     parts.eqs = std::move(kept);
     scratch = std::move(kept_scratch);
   }
+  // Discontinuities (solver/switches.h): abs, min, max, sign, floor, ceil, comparisons and
+  // `?:` take the branch that holds now, and their switching functions end the interval.
+  // The key is made of the frozen equations, so each pattern of branches is its own mode.
+  {
+    std::vector<double> y(2 * n), rate(2 * n, 0.0);
+    for (size_t i = 0; i < n; ++i) {
+      y[i] = model.vars[i].value;
+      y[n + i] = model.vars[i].deriv;
+      rate[i] = model.vars[i].deriv;
+    }
+    scratch =
+        solver::freeze_switches(point_pool, scratch, solver::SwitchPoint{y, {}, {}, t, rate}).exprs;
+  }
   std::string key;
   for (auto r : scratch) key += fmt::format("{},", r.index);
   key += "|";
@@ -123,6 +137,23 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   for (const auto& a : parts.atoms) {
     sys.roots.push_back(
         pool.sub(lower(*a.first->a, *a.second, lc), lower(*a.first->b, *a.second, lc)));
+  }
+  {
+    // The same branches as the key's, in the mode's own slots; the switching functions are
+    // root functions after the atoms' (a root there restarts the interval: no instant).
+    std::vector<double> y0(unknowns.size()), yp0(unknowns.size()), p0(mode->params.size());
+    for (size_t k = 0; k < unknowns.size(); ++k) {
+      y0[k] = model.vars[static_cast<size_t>(unknowns[k])].value;
+      yp0[k] = model.vars[static_cast<size_t>(unknowns[k])].deriv;
+    }
+    for (size_t k = 0; k < mode->params.size(); ++k)
+      p0[k] = model.vars[static_cast<size_t>(mode->params[k])].value;
+    auto frozen =
+        solver::freeze_switches(pool, sys.residuals, solver::SwitchPoint{y0, yp0, p0, t, {}});
+    sys.residuals = frozen.exprs;
+    for (auto g : frozen.switches) sys.roots.push_back(g);
+    mode->switches = frozen.switches.size();
+    mode->switch_roots = frozen.switches;
   }
   if (unknowns.empty()) {
     // Nothing to integrate: a clock variable carries IDA (and the roots) to the next event.
@@ -393,7 +424,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   // root comes within kCatchUpTime of the start. Any other root is real (the sawtooth's
   // `c >= 0.5` starts at c - 0.5 = -0.5: its next root is a real event).
   const double t0 = t;
-  std::vector<int> catch_up(mode.atoms.size(), 0);
+  std::vector<int> catch_up(mode.atoms.size() + mode.switches, 0);
   for (size_t k = 0; k < mode.atoms.size(); ++k) {
     EvalContext c{model, &natives, t, false, nullptr, nullptr};
     const Expr& a = *mode.atoms[k].first;
@@ -407,8 +438,26 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       catch_up[k] = s0 > 0 ? 1 : -1;
     }
   }
+  // A switching function starts on its boundary after the restart it caused; its catch-up
+  // root is filtered the same way (its branch was chosen by the direction it moves into).
+  for (size_t k = 0; k < mode.switches; ++k) {
+    auto ys = ida.y(), yps = ida.yp();
+    std::vector<double> sy(ys.begin(), ys.end()), syp(yps.begin(), yps.end());
+    solver::ExprId g = mode.switch_roots[k];
+    double g0 =
+        solver::evaluate(*mode.pool, g, solver::EvalPoint{sy.data(), syp.data(), p.data(), t});
+    if (g0 == 0.0 || std::abs(g0) > kBoundaryTolerance * (1.0 + std::abs(g0))) continue;
+    double h = 1e-7 * (1.0 + std::abs(t));
+    for (size_t i = 0; i < sy.size(); ++i) sy[i] += h * syp[i];
+    double g1 =
+        solver::evaluate(*mode.pool, g, solver::EvalPoint{sy.data(), syp.data(), p.data(), t + h});
+    double s0 = (g1 - g0) / h;
+    if (on_boundary(g0, 0.0, s0, t) && s0 != 0.0 && (g0 < 0) != (s0 < 0))
+      catch_up[mode.atoms.size() + k] = s0 > 0 ? 1 : -1;
+  }
   const double catch_up_until = t0 + kCatchUpTime * (1.0 + std::abs(t0));
   std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction
+  switched = false;
   try {
     while (true) {
       double tout = std::min(output_time(output_k), stop);
@@ -434,6 +483,10 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
             continue;
           }
           catch_up[k] = 0;
+          if (k >= mode.atoms.size()) {
+            switched = true;  // a discontinuity: the interval restarts on the new branch
+            continue;
+          }
           fired[mode.atoms[k]] = r.roots[k];
           real = true;
         }
@@ -441,6 +494,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           add_simultaneous_roots(mode, fired);
           break;
         }
+        if (switched) break;
         if (t < tout) continue;  // only catch-up roots: go on to the output time
       }
       if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
