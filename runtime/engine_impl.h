@@ -426,6 +426,8 @@ struct Engine::Impl {
   void hold_still_states(const ModeParts& parts);
 
   // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
+  RunError ida_failure(const solver::IdaError& e, const ModeParts& parts, const Mode& mode,
+                       const std::vector<double>& p);
   std::map<Atom, int> interval_phase(double stop);
 
   // ------------------------------------------------------------------ the run

@@ -317,6 +317,76 @@ void Engine::Impl::hold_still_states(const ModeParts& parts) {
   }
 }
 
+// An IDA failure with its likely culprit: equations whose residual is not finite at the
+// last state (a singularity), else the unknowns with the largest weighted local error
+// estimates and the equations that mention them; a huge value suggests a blow-up.
+RunError Engine::Impl::ida_failure(const solver::IdaError& e, const ModeParts& parts,
+                                   const Mode& mode, const std::vector<double>& p) {
+  auto& ida = *mode.ida;
+  auto yy = ida.y(), yyp = ida.yp();
+  solver::EvalPoint at{yy.data(), yyp.data(), p.data(), ida.t()};
+  auto name_of = [&](size_t k) {
+    int v = mode.unknowns[k];
+    return v < 0 ? std::string("the clock") : model.vars[static_cast<size_t>(v)].path;
+  };
+  std::vector<size_t> bad_eqs;
+  for (size_t k = 0; k < parts.eqs.size() && k < mode.residuals.size(); ++k) {
+    if (!std::isfinite(solver::evaluate(*mode.pool, mode.residuals[k], at))) bad_eqs.push_back(k);
+  }
+  std::vector<double> err = ida.weighted_local_errors();
+  std::vector<size_t> order(err.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  // Rank by the error estimates when IDA has them; else (a failure before any estimate) by
+  // how fast each unknown changes relative to its size.
+  double max_err = 0.0;
+  for (double x : err) max_err = std::max(max_err, x);
+  auto score = [&](size_t k) {
+    return max_err >= 1e-3 ? err[k] : std::abs(yyp[k]) / (1.0 + std::abs(yy[k]));
+  };
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return score(a) > score(b); });
+  if (order.size() > 3) order.resize(3);
+  bool blow_up = false;
+  std::string worst;
+  for (size_t k : order) {
+    worst += fmt::format("{}{} = {:.6g} (rate {:.3g})", worst.empty() ? "" : ", ", name_of(k),
+                         yy[k], yyp[k]);
+    if (std::abs(yy[k]) > 1e12 || std::abs(yyp[k]) > 1e12 * (1.0 + std::abs(yy[k]))) blow_up = true;
+  }
+  if (order.size() > 1) order.resize(1);  // the culprit equations: those of the worst one
+  // The equations that mention the worst unknowns (value or derivative).
+  std::vector<size_t> culprits = bad_eqs;
+  if (culprits.empty()) {
+    for (size_t k = 0; k < parts.eqs.size() && k < mode.residuals.size(); ++k) {
+      auto inc = solver::incidence(*mode.pool, mode.residuals[k]);
+      bool mentions = false;
+      for (size_t u : order) {
+        int slot = static_cast<int>(u);
+        mentions = mentions || std::binary_search(inc.vars.begin(), inc.vars.end(), slot) ||
+                   std::binary_search(inc.ders.begin(), inc.ders.end(), slot);
+      }
+      if (mentions) culprits.push_back(k);
+    }
+  }
+  std::string cause =
+      !bad_eqs.empty()
+          ? "likely a singularity: the equation shown is not finite there (a division by "
+            "zero, or the log or square root of a negative number?)"
+      : blow_up ? "likely a singularity or a blow-up: a value or its rate grows without bound"
+                : "likely a singularity, a discontinuity the engine does not see (a native "
+                  "function's pieces) or a very fast change";
+  lang::SourceRange where = culprits.empty()
+                                ? (parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range)
+                                : parts.eqs[culprits[0]].range;
+  RunError err_out(
+      where,
+      fmt::format("the interval solve failed at t = {} ({}); {}{}", e.time(), e.what(), cause,
+                  worst.empty() ? "" : fmt::format("; the unknowns changing fastest: {}", worst)));
+  for (size_t i = 1; i < culprits.size() && i < kMaxNotes; ++i) {
+    err_out.notes.push_back({parts.eqs[culprits[i]].range, "also involved"});
+  }
+  return err_out;
+}
+
 std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   ++stats.intervals;
   for (auto& v : model.vars) v.left = v.value;
@@ -508,27 +578,8 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     auto s = ida.stats();
     stats.ida_steps += s.steps;
     stats.residual_evals += s.residual_evals;
-    std::string names;
-    size_t listed = 0;
-    for (int v : mode.unknowns) {
-      if (v < 0) continue;
-      if (listed++ == 12) {
-        names += fmt::format(", ... ({} in all)", mode.unknowns.size());
-        break;
-      }
-      names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(v)].path;
-    }
-    RunError err(parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range,
-                 fmt::format("the interval solve failed at t = {} ({}; unknowns {{{}}})", e.time(),
-                             e.what(), names));
-    for (size_t k = 0; k < parts.eqs.size() && k < kMaxNotes; ++k) {
-      err.notes.push_back({parts.eqs[k].range, "equation of this mode"});
-    }
-    if (parts.eqs.size() > kMaxNotes) {
-      err.notes.push_back({parts.eqs[kMaxNotes].range,
-                           fmt::format("... and {} more equations", parts.eqs.size() - kMaxNotes)});
-    }
-    throw err;
+    t = e.time();  // the run stopped here, not at the last row
+    throw ida_failure(e, parts, mode, p);
   }
   auto s = ida.stats();
   stats.ida_steps += s.steps;

@@ -380,4 +380,20 @@ IdaStats IntervalSolver::stats() const {
   return s;
 }
 
+std::vector<double> IntervalSolver::weighted_local_errors() const {
+  Impl& m = *impl_;
+  std::vector<double> out;
+  if (m.mem == nullptr || m.n == 0) return out;
+  N_Vector ele = N_VClone(m.yy), ewt = N_VClone(m.yy);
+  if (IDAGetEstLocalErrors(m.mem, ele) == IDA_SUCCESS &&
+      IDAGetErrWeights(m.mem, ewt) == IDA_SUCCESS) {
+    const double* e = N_VGetArrayPointer(ele);
+    const double* w = N_VGetArrayPointer(ewt);
+    for (std::size_t i = 0; i < m.n; ++i) out.push_back(std::abs(e[i]) * w[i]);
+  }
+  N_VDestroy(ele);
+  N_VDestroy(ewt);
+  return out;
+}
+
 }  // namespace hcc::solver
