@@ -285,11 +285,16 @@ struct Engine::Impl {
   // The bodies that could still run at this instant, and what they could tell: the asks,
   // defaults and watchers whose guards allow them to fire now, closed over those whose
   // guards read something an enabled body could tell.
-  PendingTells pending_tells();
+  // The variables some equation of this instant mentions (solve_reals): an algebraic
+  // variable none mentions has no value yet at this instant, so a guard reading it waits.
+  std::vector<bool> told_now;
+  // ready_only: only the bodies that can fire now, without the closure.
+  PendingTells pending_tells(bool ready_only);
 
   // No pending body but the guard's own (`own`) could tell what the guard reads.
+  // `full`: what could still run at all (for algebraic variables not yet told); default p.
   bool settled(const Expr& guard, const EnvPtr& env, std::initializer_list<const Node*> own,
-               const PendingTells& p);
+               const PendingTells& p, const PendingTells* full = nullptr);
 
   // A default could fire now (its guard does not hold).
   bool can_default(const PendingTells&);

@@ -61,6 +61,12 @@ void Engine::Impl::solve_reals() {
     auto inc = solver::incidence(point_pool, r);
     mentions.emplace_back(inc.vars.begin(), inc.vars.end());
   }
+  told_now.assign(n, false);
+  for (const auto& m : mentions) {
+    for (int sl : m) {
+      if (static_cast<size_t>(sl) < n) told_now[static_cast<size_t>(sl)] = true;
+    }
+  }
   std::set<int> unknown;
   std::set<int> fixed_candidates;
   for (const auto& m : mentions) {

@@ -413,6 +413,10 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       }
     }
     if (!aborted) break;
+    // A wait inside what was aborted makes no instant: the interval runs to the next live
+    // one instead.
+    std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });
+    stop = timers.empty() ? opt.t_end : std::min(opt.t_end, timers.begin()->first);
   }
   bool edge = false;
   for (auto& w : watchers) {
@@ -569,6 +573,9 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       }
       if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
         t = stop;
+        // A guard reaching its boundary exactly at a wait's time (IDA stops there and does
+        // not report the root) crosses at this instant too.
+        if (stop < opt.t_end) add_simultaneous_roots(mode, fired);
         break;
       }
       rec.row(t, model, false);

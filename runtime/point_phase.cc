@@ -14,7 +14,7 @@ const std::pair<bool, std::set<int>>& Engine::Impl::tells_of(const Node* body, c
   return tells_cache.emplace(key, std::make_pair(known, std::move(vars))).first->second;
 }
 
-Engine::Impl::PendingTells Engine::Impl::pending_tells() {
+Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only) {
   struct Candidate {
     const Node* body;
     EnvPtr env;
@@ -58,7 +58,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells() {
   for (size_t k = 0; k < cands.size(); ++k) {
     if (cands[k].enabled) add(k);
   }
-  for (bool grew = true; grew;) {
+  for (bool grew = !ready_only; grew;) {
     grew = false;
     for (size_t k = 0; k < cands.size(); ++k) {
       if (added[k]) continue;
@@ -75,7 +75,9 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells() {
 }
 
 bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
-                           std::initializer_list<const Node*> own, const PendingTells& p) {
+                           std::initializer_list<const Node*> own, const PendingTells& p,
+                           const PendingTells* full) {
+  if (full == nullptr) full = &p;
   auto is_own = [&](const Node* b) { return std::find(own.begin(), own.end(), b) != own.end(); };
   for (const Node* b : p.unknown) {
     if (!is_own(b)) return false;
@@ -83,6 +85,17 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
   std::set<int> reads;
   if (!mentioned_vars(guard, *env, reads)) return p.unknown.empty() && p.by_var.empty();
   for (int v : reads) {
+    // An algebraic variable that no equation of this instant mentions yet has no value.
+    const Variable& var = model.vars[static_cast<size_t>(v)];
+    if (var.type == lang::TypeKind::kReal && !var.discrete && !var.has_derivative &&
+        (static_cast<size_t>(v) >= told_now.size() || !told_now[static_cast<size_t>(v)])) {
+      auto f = full->by_var.find(v);
+      if (f != full->by_var.end()) {
+        for (const Node* b : f->second) {
+          if (!is_own(b)) return false;
+        }
+      }
+    }
     auto it = p.by_var.find(v);
     if (it == p.by_var.end()) continue;
     for (const Node* b : it->second) {
@@ -141,17 +154,21 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     // `if m == 0 then ...` waits for a `when ... do m = 1` that fires at the same instant,
     // and the result does not depend on the order of the agents. When only unsettled
     // ones are left, the first that holds fires (a cycle the analysis cannot order).
-    PendingTells pending = pending_tells();
-    for (int pass = 0; pass < 2 && !progress; ++pass) {
-      bool settled_only = pass == 0;
+    // Three passes: settled against everything that could still run; then (a cycle)
+    // against what can run now, without the closure; then the first that holds.
+    const PendingTells all_pending = pending_tells(false);
+    PendingTells pending = all_pending;
+    for (int pass = 0; pass < 3 && !progress; ++pass) {
+      bool settled_only = pass < 2;
+      if (pass == 1) pending = pending_tells(true);
       for (size_t i = 0; i < asks.size() && !progress; ++i) {
         if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
           continue;
         auto c = ctx();
         if (!eval_bool(*asks[i].node->expr, *asks[i].env, c)) continue;
-        if (settled_only &&
-            !settled(*asks[i].node->expr, asks[i].env,
-                     {asks[i].node->body.get(), asks[i].node->else_body.get()}, pending))
+        if (settled_only && !settled(*asks[i].node->expr, asks[i].env,
+                                     {asks[i].node->body.get(), asks[i].node->else_body.get()},
+                                     pending, &all_pending))
           continue;
         asks[i].fired = true;
         recent_guards.push_back(asks[i].node->expr->range);
@@ -165,7 +182,8 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         auto c = ctx();
         bool now = w.pending || eval_bool(*w.cond, *w.env, c);
         if (!(now && (w.pending || w.kind == Watcher::kWhen || !w.last))) continue;
-        if (settled_only && !w.pending && !settled(*w.cond, w.env, {w.body, nullptr}, pending))
+        if (settled_only && !w.pending &&
+            !settled(*w.cond, w.env, {w.body, nullptr}, pending, &all_pending))
           continue;
         w.pending = false;
         w.fired_now = true;
@@ -175,7 +193,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         expand(body);
         progress = true;
       }
-      if (settled_only && !progress && can_default(pending)) break;  // defaults first
+      if (pass == 0 && !progress && can_default(pending)) break;  // defaults first
     }
     if (progress) continue;
     for (size_t i = 0; i < asks.size(); ++i) {
@@ -348,7 +366,7 @@ bool Engine::Impl::body_tells(const Node& n, const EnvPtr& env, std::set<int>& v
 
 bool Engine::Impl::guard_could_change(const Ask& a) {
   return !settled(*a.node->expr, a.env, {a.node->body.get(), a.node->else_body.get()},
-                  pending_tells());
+                  pending_tells(false));
 }
 
 bool Engine::Impl::decide_default(const Ask& a) {
