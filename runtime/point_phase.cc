@@ -23,11 +23,13 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only) {
   };
   std::vector<Candidate> cands;
   for (const auto& a : asks) {
-    if (a.fired || a.default_fired || a.skipped) continue;
+    if (a.fired || a.default_fired) continue;
     auto c = ctx();
     bool holds = eval_bool(*a.node->expr, *a.env, c);
+    // A skipped default was assumed to hold: its then-branch is still to come.
     if (a.node->kind == NodeKind::kIf)
       cands.push_back({a.node->body.get(), a.env, a.node->expr.get(), holds});
+    if (a.skipped) continue;
     const Node* d =
         a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
     if (d) cands.push_back({d, a.env, a.node->expr.get(), !holds});
