@@ -268,6 +268,7 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
     for (const auto& p : persistent) {
       if (alive(p.job.scope)) collect(p.job, parts);
     }
+    hold_still_states(parts);  // before the bools are judged on the right limit
     bools.clear();
     for (const auto& [e, env] : parts.bool_tells) bool_tell(*e, env, false);
     std::vector<double> next = told_bool_values(true);
@@ -283,7 +284,6 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
       }
     }
     if (!changed) {
-      hold_still_states(parts);
       return;
     }
     if (pass > kMaxSettleRounds)
