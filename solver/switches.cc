@@ -53,7 +53,7 @@ class Freezer {
   ExprId mapped(std::int32_t k) const { return done_.at(k); }
 
   ExprId rebuild(ExprId id) {
-    const Node& n = pool_.node(id);
+    const Node n = pool_.node(id);  // a copy: building nodes below may move the pool's array
     const ExprId a = n.a >= 0 && op_arity(n.op) >= 1 ? ExprId{n.a} : ExprId{};
     const ExprId b = n.b >= 0 && op_arity(n.op) >= 2 ? ExprId{n.b} : ExprId{};
     const ExprId c = n.c >= 0 && op_arity(n.op) >= 3 ? ExprId{n.c} : ExprId{};
