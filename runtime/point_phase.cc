@@ -60,8 +60,32 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only) {
   for (size_t k = 0; k < cands.size(); ++k) {
     if (cands[k].enabled) add(k);
   }
+  // A bool told from an expression (`f = x > 0`) changes with what it reads: the bodies
+  // that could tell those could tell it.
+  auto through_bool_tells = [&] {
+    bool grew_any = false;
+    for (const auto& b : bools) {
+      if (b.value == nullptr) continue;
+      std::set<int> reads;
+      mentioned_vars(*b.value, *b.env, reads);
+      for (int r : reads) {
+        auto it = p.by_var.find(r);
+        if (it == p.by_var.end()) continue;
+        auto& dst = p.by_var[b.var];
+        for (const Node* body : std::vector<const Node*>(it->second)) {
+          if (std::find(dst.begin(), dst.end(), body) == dst.end()) {
+            dst.push_back(body);
+            grew_any = true;
+          }
+        }
+        told.insert(b.var);
+      }
+    }
+    return grew_any;
+  };
+  through_bool_tells();
   for (bool grew = !ready_only; grew;) {
-    grew = false;
+    grew = through_bool_tells();
     for (size_t k = 0; k < cands.size(); ++k) {
       if (added[k]) continue;
       std::set<int> reads;
