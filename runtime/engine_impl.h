@@ -297,7 +297,7 @@ struct Engine::Impl {
                const PendingTells& p, const PendingTells* full = nullptr);
 
   // A default could fire now (its guard does not hold).
-  bool can_default(const PendingTells&);
+  bool can_default();
 
   // One attempt at the instant from its start (see point_phase): expand what is due, then
   // solve, call, ask, watch and take defaults to a fixed point. Throws when the point it

@@ -256,7 +256,13 @@ void Engine::Impl::solve_reals() {
 
 std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
   std::vector<double> next(nvars(), -1.0);
+  // As for reals, a declared initial value gives way to what the instant tells.
+  std::vector<bool> told_otherwise(nvars(), false);
   for (const auto& b : bools) {
+    if (!b.initial) told_otherwise[static_cast<size_t>(b.var)] = true;
+  }
+  for (const auto& b : bools) {
+    if (b.initial && told_otherwise[static_cast<size_t>(b.var)]) continue;
     double v = 1.0;
     if (b.value) {
       EvalContext c =
@@ -265,12 +271,6 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
     }
     if (b.negate) v = 1.0 - v;
     double& slot = next[static_cast<size_t>(b.var)];
-    if (b.initial) {
-      // As for reals, a declared initial value gives way to what the instant tells.
-      auto other = std::find_if(bools.begin(), bools.end(),
-                                [&](const BoolTell& o) { return o.var == b.var && !o.initial; });
-      if (other != bools.end()) continue;
-    }
     if (slot >= 0 && slot != v) {
       throw RunError(b.range, fmt::format("at t = {}: contradictory tells: bool {} is told both "
                                           "true and false",

@@ -514,20 +514,17 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   }
   // A switching function starts on its boundary after the restart it caused; its catch-up
   // root is filtered the same way (its branch was chosen by the direction it moves into).
-  for (size_t k = 0; k < mode.switches; ++k) {
+  {
     auto ys = ida.y(), yps = ida.yp();
-    std::vector<double> sy(ys.begin(), ys.end()), syp(yps.begin(), yps.end());
-    solver::ExprId g = mode.switch_roots[k];
-    double g0 =
-        solver::evaluate(*mode.pool, g, solver::EvalPoint{sy.data(), syp.data(), p.data(), t});
-    if (g0 == 0.0 || std::abs(g0) > kBoundaryTolerance * (1.0 + std::abs(g0))) continue;
-    double h = 1e-7 * (1.0 + std::abs(t));
-    for (size_t i = 0; i < sy.size(); ++i) sy[i] += h * syp[i];
-    double g1 =
-        solver::evaluate(*mode.pool, g, solver::EvalPoint{sy.data(), syp.data(), p.data(), t + h});
-    double s0 = (g1 - g0) / h;
-    if (on_boundary(g0, 0.0, s0, t) && s0 != 0.0 && (g0 < 0) != (s0 < 0))
-      catch_up[mode.atoms.size() + k] = s0 > 0 ? 1 : -1;
+    solver::EvalPoint at{ys.data(), yps.data(), p.data(), t};
+    for (size_t k = 0; k < mode.switches; ++k) {
+      solver::ExprId g = mode.switch_roots[k];
+      double g0 = solver::evaluate(*mode.pool, g, at);
+      if (g0 == 0.0 || std::abs(g0) > kBoundaryTolerance * (1.0 + std::abs(g0))) continue;
+      double s0 = solver::trajectory_rate(*mode.pool, g, at, ys.size(), yps);
+      if (on_boundary(g0, 0.0, s0, t) && s0 != 0.0 && (g0 < 0) != (s0 < 0))
+        catch_up[mode.atoms.size() + k] = s0 > 0 ? 1 : -1;
+    }
   }
   const double catch_up_until = t0 + kCatchUpTime * (1.0 + std::abs(t0));
   std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction

@@ -131,7 +131,7 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
   return true;
 }
 
-bool Engine::Impl::can_default(const PendingTells&) {
+bool Engine::Impl::can_default() {
   for (auto& a : asks) {
     bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
     if (!has_default || a.fired || a.default_fired || a.skipped) continue;
@@ -219,7 +219,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         expand(body);
         progress = true;
       }
-      if (pass == 0 && !progress && can_default(pending)) break;  // defaults first
+      if (pass == 0 && !progress && can_default()) break;  // defaults first
     }
     if (progress) continue;
     for (size_t i = 0; i < asks.size(); ++i) {

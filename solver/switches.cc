@@ -5,18 +5,21 @@
 
 namespace hcc::solver {
 
+double trajectory_rate(const ExprPool& pool, ExprId e, const EvalPoint& at, std::size_t num_vars,
+                       std::span<const double> rate) {
+  const double h = 1e-7 * (1.0 + std::abs(at.t));
+  std::vector<double> shifted(at.y, at.y + num_vars);
+  for (std::size_t i = 0; i < num_vars && i < rate.size(); ++i) shifted[i] += h * rate[i];
+  double later = evaluate(pool, e, EvalPoint{shifted.data(), at.yp, at.params, at.t + h});
+  return (later - evaluate(pool, e, at)) / h;
+}
+
 namespace {
 
 class Freezer {
  public:
-  Freezer(ExprPool& pool, const SwitchPoint& at) : pool_(pool), at_(at) {
-    shifted_.assign(at.y.begin(), at.y.end());
-    h_ = 1e-7 * (1.0 + std::abs(at.t));
-    for (std::size_t i = 0; i < shifted_.size(); ++i) {
-      double r = i < at.rate_of_var.size() ? at.rate_of_var[i] : i < at.yp.size() ? at.yp[i] : 0.0;
-      shifted_[i] += h_ * r;
-    }
-  }
+  Freezer(ExprPool& pool, const SwitchPoint& at)
+      : pool_(pool), at_(at), rates_(at.rate_of_var.empty() ? at.yp : at.rate_of_var) {}
 
   ExprId map(ExprId e) {
     auto order = topological_order(pool_, std::span<const ExprId>(&e, 1));
@@ -33,11 +36,10 @@ class Freezer {
   double value(ExprId e) const {
     return evaluate(pool_, e, EvalPoint{at_.y.data(), at_.yp.data(), at_.params.data(), at_.t});
   }
-  // d e / dt along the trajectory, by a forward difference along the rates.
   double rate(ExprId e) const {
-    double later = evaluate(
-        pool_, e, EvalPoint{shifted_.data(), at_.yp.data(), at_.params.data(), at_.t + h_});
-    return (later - value(e)) / h_;
+    return trajectory_rate(pool_, e,
+                           EvalPoint{at_.y.data(), at_.yp.data(), at_.params.data(), at_.t},
+                           at_.y.size(), rates_);
   }
   // The sign g has just after now: its value's, or on zero its rate's (0 if both are 0).
   double side(ExprId g) const {
@@ -161,8 +163,7 @@ class Freezer {
 
   ExprPool& pool_;
   const SwitchPoint& at_;
-  std::vector<double> shifted_;
-  double h_ = 0.0;
+  std::span<const double> rates_;  // how each variable slot moves (rate_of_var, else yp)
   std::unordered_map<std::int32_t, ExprId> done_;
 };
 

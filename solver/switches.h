@@ -39,6 +39,11 @@ struct SwitchPoint {
   std::span<const double> rate_of_var;
 };
 
+/// d e / dt along the trajectory at `at`: a forward difference with y moving at `rate`
+/// (one entry per variable slot; missing entries move at 0) and t at 1.
+double trajectory_rate(const ExprPool& pool, ExprId e, const EvalPoint& at, std::size_t num_vars,
+                       std::span<const double> rate);
+
 /// Freezes the switches of `exprs` at `at` (see above). Builds new nodes in `pool`.
 FrozenExprs freeze_switches(ExprPool& pool, std::span<const ExprId> exprs, const SwitchPoint& at);
 
