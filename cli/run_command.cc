@@ -233,10 +233,14 @@ int run_model(const RunOptions& o, std::ostream& err) {
     return kExitModelError;
   }
 
-  // The default CSV is FILE's stem + ".csv" in the current folder; for a model named
-  // `m.csv` that is the model itself, which open_outputs refuses (by inode).
+  // The default CSV is FILE's stem + ".csv" in the current folder (for a model named `m.csv`
+  // that is the model itself, which open_outputs refuses by inode); for a model read from
+  // standard input it is standard output, as a filter.
   std::string csv_path = o.out;
-  if (csv_path.empty()) csv_path = std::filesystem::path(o.file).stem().string() + ".csv";
+  if (csv_path.empty()) {
+    csv_path = o.file == kStdinFile ? std::string("-")
+                                    : std::filesystem::path(o.file).stem().string() + ".csv";
+  }
 
   SignalGuard signals;
   Outputs outs;

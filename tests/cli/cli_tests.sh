@@ -349,6 +349,20 @@ case_csv_shortest() {
   whole_rows c.csv
 }
 
+# --- a model read from standard input is a filter: the CSV goes to standard output (no file
+# named "-.csv"), its print() lines to standard error.
+case_stdin_model_is_a_filter() {
+  printf 'var x = 0;\nalways x'"'"' = 1,\nwait 0.5 do print("half")\n' |
+    "$HCC" run - --until 1 --dt 0.5 >out.txt 2>err.txt || fail "hcc run - failed"
+  [ -e ./-.csv ] && fail "a file named -.csv was written"
+  [ "$(head -n 1 out.txt)" = "time,x" ] || fail "no CSV on standard output"
+  tail -n 1 out.txt | awk -F, '$1 == 1 && ($2 - 1 < 1e-9 && 1 - $2 < 1e-9) { ok = 1 } END { exit !ok }' ||
+    fail "the last row is not x = t = 1"
+  err_has "half"
+  grep -q half out.txt && fail "print output landed in the CSV"
+  return 0
+}
+
 # The README shows exactly what `hcc run examples/bouncing_ball.hcc ...` prints.
 case_readme_example() {
   run 0 run "$ROOT/examples/bouncing_ball.hcc" --until 3 --out ball.csv
