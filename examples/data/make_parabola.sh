@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Writes parabola.asc: an ESRI ASCII grid of the parabolic trough z = c x^2 with c = 0.05
 # (1/m), nodes every 0.25 m over x in [-10, 10], y in [-2, 2] (81 x 17 nodes, cell
-# centres on the nodes: xllcenter/yllcenter). Used by examples/marsokhod/parabola_dem.hcc.
+# centres on the nodes: xllcenter/yllcenter). Used by examples/marsokhod/parabola_dem.hcc
+# and examples/rocker_bogie/trough_dem.hcc.
 # Heights are printed with 17 significant digits, so the file holds the doubles of
 # c x^2 at the nodes (x = -10 + 0.25 i is exact in binary).
 # Usage: examples/data/make_parabola.sh > examples/data/parabola.asc
