@@ -2162,6 +2162,7 @@ class Checker {
       return {Type::of(ints ? TypeKind::kInt : TypeKind::kReal), var};
     }
     if (a.type.kind == TypeKind::kBool && b.type.kind == TypeKind::kBool) return {a.type, var};
+    if (a.type.kind == TypeKind::kString && b.type.kind == TypeKind::kString) return {a.type, var};
     diags_.error(e.range, fmt::format("the two branches of '?:' must have the same type, found "
                                       "{} and {}",
                                       to_string(a.type), to_string(b.type)));
@@ -2490,11 +2491,16 @@ class Checker {
       case SymbolKind::kNativeFunction: {
         if (!s.native && s.node != nullptr) called_[&e] = &s;
         auto sig = s.native ? signature_of_native(*s.native) : signature_of_params(s.node->params);
-        check_args(sig, e.args, e.range, fmt::format("function '{}'", s.name), s.range, true, &e);
+        auto vals = check_args(sig, e.args, e.range, fmt::format("function '{}'", s.name), s.range,
+                               true, &e);
         Type t = s.native ? Type::of(s.native->result)
                           : function_result(*s.node, s.owner ? s.owner : owner);
         if (!s.native && s.node != nullptr && s.owner != nullptr) t = with_overrides(t, s);
-        return {t, true};
+        // A global native function (deg2rad, hypot, ...) is pure: of constant arguments it
+        // is a constant, so it may appear in a parameter's default or a base argument.
+        bool var = s.kind != SymbolKind::kNativeFunction;
+        for (const auto& v : vals) var = var || (v && v->variable);
+        return {t, var};
       }
       default:
         diags_.error(callee_range, fmt::format("'{}' is a {} ({}), not a function or method",

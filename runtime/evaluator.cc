@@ -242,7 +242,8 @@ const Binding& member_at(const std::vector<Binding>& members, const Expr& e) {
 // The native function the checker resolved `callee` to (bound when the model was made), or
 // null when none is available here (no registry: a constant such as a parameter's value).
 const NativeFunction* native_function(const Expr& callee, const EvalContext& ctx) {
-  if (ctx.natives == nullptr) return nullptr;
+  // Bound once per model (Model::native_functions), so parameters evaluated while the
+  // model is built (ctx.natives unset) can call them too.
   const auto& fns = ctx.model.native_functions;
   const int slot = callee.resolution.slot;
   return slot >= 0 && static_cast<size_t>(slot) < fns.size() ? fns[static_cast<size_t>(slot)]
@@ -431,6 +432,9 @@ double call_native(const NativeFunction& f, const std::vector<double>& args, con
 
 std::optional<std::string> string_value(const Expr& e, const Env& env, EvalContext& ctx) {
   if (e.kind == ExprKind::kString) return e.text;
+  if (e.kind == ExprKind::kConditional && e.type == lang::TypeKind::kString) {
+    return string_value(eval(*e.a, env, ctx) != 0.0 ? *e.b : *e.c, env, ctx);
+  }
   if (e.kind != ExprKind::kName && e.kind != ExprKind::kMember) return std::nullopt;
   Ref r = resolve(e, env, ctx);
   if (r.kind != Ref::kString) return std::nullopt;
