@@ -11,7 +11,7 @@ hcc_warnings(hcc_terrain_gdal)
 
 add_library(hcc_stdlib STATIC math_functions.cc register.cc
   terrain.cc terrain_grid.cc terrain_spline.cc terrain_generator.cc terrain_dem_loader.cc
-  terrain_natives.cc)
+  terrain_natives.cc terramechanics.cc)
 target_include_directories(hcc_stdlib PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_stdlib PUBLIC hcc_runtime hcc_solver fmt::fmt PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(hcc_stdlib PRIVATE
