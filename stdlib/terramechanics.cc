@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -67,7 +69,8 @@ struct GaussRule {
         if (std::fabs(dx) < 1e-16) break;
       }
       node[static_cast<size_t>(i)] = 0.5 * (1 + x);
-      weight[static_cast<size_t>(i)] = 1.0 / ((1 - x * x) * dp * dp);  // 2 / ((1-x^2) P'^2), halved for [0, 1]
+      weight[static_cast<size_t>(i)] =
+          1.0 / ((1 - x * x) * dp * dp);  // 2 / ((1-x^2) P'^2), halved for [0, 1]
     }
   }
 };
@@ -124,9 +127,9 @@ WheelSoilForces wheel_soil_forces(const Soil& soil, const Wheel& wheel, double z
     return {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
   }
   const Dual zd{z, 1, 0}, sd{s, 0, 1};
-  const Dual th1 = acos(1.0 + (-1.0 / r) * zd);       // entry angle
-  const Dual thm = (soil.c1 + soil.c2 * sd) * th1;    // angle of maximum stress
-  const Dual front = th1 - thm;                       // width of the front segment
+  const Dual th1 = acos(1.0 + (-1.0 / r) * zd);     // entry angle
+  const Dual thm = (soil.c1 + soil.c2 * sd) * th1;  // angle of maximum stress
+  const Dual front = th1 - thm;                     // width of the front segment
   const Dual cos1 = cos(th1), sin1 = sin(th1);
   const double k = soil.kc / b + soil.kphi;
   const double kr = k * std::pow(r, soil.n);
@@ -157,14 +160,13 @@ WheelSoilForces wheel_soil_forces(const Soil& soil, const Wheel& wheel, double z
     }
   }
   const Dual load = (r * b) * iw, drawbar = (r * b) * idp, torque = (r * r * b) * it;
-  return {load.v,     drawbar.v,   torque.v,  load.dz,  load.ds,
-          drawbar.dz, drawbar.ds,  torque.dz, torque.ds};
+  return {load.v,     drawbar.v,  torque.v,  load.dz,  load.ds,
+          drawbar.dz, drawbar.ds, torque.dz, torque.ds};
 }
 
 double bekker_sinkage(const Soil& soil, const Wheel& wheel, double w, double* dz_dw) {
   const double n = soil.n;
-  const double denom =
-      (3 - n) * (soil.kc + wheel.width * soil.kphi) * std::sqrt(2 * wheel.radius);
+  const double denom = (3 - n) * (soil.kc + wheel.width * soil.kphi) * std::sqrt(2 * wheel.radius);
   if (!(w >= 0 && n < 3 && denom > 0)) {
     if (dz_dw) *dz_dw = kNaN;
     return kNaN;
@@ -176,6 +178,10 @@ double bekker_sinkage(const Soil& soil, const Wheel& wheel, double w, double* dz
 }
 
 namespace {
+
+// Cache slots per thread (one per object up to this many objects alive, then shared by
+// id modulo): 256 covers a few rovers' wheels, each with a balance and a limit wheel.
+constexpr std::size_t kCacheEntries = 256;
 
 // One WheelSoil object: its soil and wheel, and the last (z, s) it computed, since a model
 // calls load, drawbar and torque at the same point one after the other.
@@ -224,21 +230,29 @@ class WheelSoilObject : public runtime::NativeObject {
   struct State {
     Soil soil;
     Wheel wheel;
-    // The cache is per thread, keyed by this state, so objects and threads never share it.
+    std::uint64_t id = next_id();  // never reused, unlike an address
+    // A small cache per thread of the last points computed, keyed by object id, so
+    // objects and threads never share an entry: the engine evaluates load, drawbar and
+    // torque (and their gradients) of many wheels at the same points, interleaved.
     const WheelSoilForces& at(double z, double s) const {
-      struct Cache {
-        const State* owner = nullptr;
+      struct Entry {
+        std::uint64_t id = 0;
         double z = 0, s = 0;
         WheelSoilForces f;
       };
-      thread_local Cache cache;
-      if (cache.owner != this || cache.z != z || cache.s != s) {
-        cache.f = wheel_soil_forces(soil, wheel, z, s);
-        cache.owner = this;
-        cache.z = z;
-        cache.s = s;
+      thread_local std::array<Entry, kCacheEntries> cache{};
+      Entry& e = cache[id % kCacheEntries];
+      if (e.id != id || e.z != z || e.s != s) {
+        e.f = wheel_soil_forces(soil, wheel, z, s);
+        e.id = id;
+        e.z = z;
+        e.s = s;
       }
-      return cache.f;
+      return e.f;
+    }
+    static std::uint64_t next_id() {
+      static std::atomic<std::uint64_t> counter{1};
+      return counter++;
     }
   };
   std::shared_ptr<const State> state_;
@@ -304,8 +318,7 @@ void register_terramechanics(runtime::NativeRegistry& registry) {
     auto check = [](bool ok, const char* what, double v) {
       if (!ok) throw std::runtime_error(fmt::format("WheelSoil: {}, not {}", what, v));
     };
-    check(wheel.radius > 0 && std::isfinite(wheel.radius), "radius must be > 0 (m)",
-          wheel.radius);
+    check(wheel.radius > 0 && std::isfinite(wheel.radius), "radius must be > 0 (m)", wheel.radius);
     check(wheel.width > 0 && std::isfinite(wheel.width), "width must be > 0 (m)", wheel.width);
     check(soil.n > 0 && soil.n < 3, "n must be in (0, 3)", soil.n);
     check(soil.kc >= 0 && std::isfinite(soil.kc), "kc must be >= 0", soil.kc);

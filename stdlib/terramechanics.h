@@ -23,13 +23,13 @@ namespace hcc::stdlib {
 /// of the angle of maximum stress theta_m = (c1 + c2 s) theta_1.
 struct Soil {
   std::string name;
-  double kc = 0;      // cohesive modulus, N / m^(n+1)
-  double kphi = 0;    // frictional modulus, N / m^(n+2)
-  double n = 1;       // sinkage exponent
-  double c = 0;       // cohesion, Pa
-  double phi = 0;     // internal friction angle, rad
-  double K = 0.01;    // shear deformation modulus, m
-  double c1 = 0.43;   // theta_m = (c1 + c2 s) theta_1 (Wong & Reece 1967)
+  double kc = 0;     // cohesive modulus, N / m^(n+1)
+  double kphi = 0;   // frictional modulus, N / m^(n+2)
+  double n = 1;      // sinkage exponent
+  double c = 0;      // cohesion, Pa
+  double phi = 0;    // internal friction angle, rad
+  double K = 0.01;   // shear deformation modulus, m
+  double c1 = 0.43;  // theta_m = (c1 + c2 s) theta_1 (Wong & Reece 1967)
   double c2 = 0.32;
   std::string source;  // where the values come from (docs/rovers/terramechanics.md)
 };
@@ -46,7 +46,7 @@ struct Wheel {
 
 /// W, DP and T with d/dz and d/ds of each.
 struct WheelSoilForces {
-  double load = 0, drawbar = 0, torque = 0;            // N, N, N m
+  double load = 0, drawbar = 0, torque = 0;  // N, N, N m
   double load_dz = 0, load_ds = 0;
   double drawbar_dz = 0, drawbar_ds = 0;
   double torque_dz = 0, torque_ds = 0;
