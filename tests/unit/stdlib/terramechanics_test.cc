@@ -85,8 +85,8 @@ TEST(Terramechanics, MatchesIndependentQuadrature) {
           // that the 24 points resolve less well: 1e-3 of W (the worst: the melanz set,
           // K = 0.5 mm; terramechanics.h).
           const double scale = std::abs(ref.load) * (s >= 0 ? 1.0 : 1000.0);
-          EXPECT_NEAR(f.load, ref.load, 1e-6 * scale) << so.name << " r " << wh.radius << " z/r "
-                                                      << zr << " s " << s;
+          EXPECT_NEAR(f.load, ref.load, 1e-6 * scale)
+              << so.name << " r " << wh.radius << " z/r " << zr << " s " << s;
           EXPECT_NEAR(f.drawbar, ref.drawbar, 1e-6 * scale) << so.name << " s " << s;
           EXPECT_NEAR(f.torque, ref.torque, 1e-6 * scale * wh.radius) << so.name << " s " << s;
         }
@@ -198,8 +198,8 @@ TEST(Terramechanics, ZeroDrawbarWhereThrustEqualsResistance) {
     }
     return 0.5 * (lo + hi);
   };
-  const double s_native =
-      bisect([&](double s) { return wheel_soil_forces(so, wh, sinkage_for(so, wh, w, s), s).drawbar; });
+  const double s_native = bisect(
+      [&](double s) { return wheel_soil_forces(so, wh, sinkage_for(so, wh, w, s), s).drawbar; });
   const double s_ref = bisect([&](double s) {
     const double z = sinkage_for(so, wh, w, s);
     return reference(so, wh.radius, wh.width, z, s, 4000).drawbar;
