@@ -74,6 +74,12 @@ def balance_slip(w, slope, wheels=6):
     return bisect(lambda s: wheels * drawbar_at(w, s) - need, 0.0, 0.6, 40)
 
 
+def balance_slip_loads(loads, slope):
+    """One slip for wheels of different loads."""
+    need = MASS * GRAVITY * math.sin(slope)
+    return bisect(lambda s: sum(drawbar_at(w, s) for w in loads) - need, 0.0, 0.6, 40)
+
+
 if __name__ == "__main__":
     w = 555.9  # rover-facts 4.3: 899 kg x 3.71 m/s^2 / 6
     s15 = balance_slip(w, math.radians(15))
@@ -82,6 +88,10 @@ if __name__ == "__main__":
     print(f"level, W = {w} N: slip {s0:.6f} (DP = 0), sinkage {sinkage(w, s0):.7f} m")
     avail = 6 * drawbar_at(w, 0.6)
     print(f"pull at slip 0.6: {avail:.4f} N; stall slope {math.degrees(math.asin(avail / (MASS * GRAVITY))):.6f} deg")
+    loads = (700.0, 700.0, 500.0, 500.0, 400.0, 400.0)
+    su = balance_slip_loads(loads, math.radians(8))
+    print(f"8 deg, loads {loads}: slip {su:.6f}, sinkages "
+          + " ".join(f"{sinkage(w, su):.7f}" for w in loads[::2]) + " m")
     wc = MASS * GRAVITY * math.cos(math.radians(15)) / 6
     print(f"statics 15 deg, W = {wc:.4f} N: pull at 0.6 {6 * drawbar_at(wc, 0.6):.4f} N, "
           f"resistance {MASS * GRAVITY * math.sin(math.radians(15)):.4f} N")
