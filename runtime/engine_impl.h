@@ -350,6 +350,10 @@ struct Engine::Impl {
   // The variables some equation of this instant mentions (solve_reals): an algebraic
   // variable none mentions has no value yet at this instant, so a guard reading it waits.
   std::vector<bool> told_now;
+  // The variables of the under-determined part of this instant's equations (solve_reals
+  // set it aside; they keep stale values): a guard reading one waits while a pending body
+  // could tell any of them (`available = sum(drawbar)` before the ask that tells drawbar).
+  std::vector<bool> undetermined_now;
   // ready_only: only the bodies that can fire now, without the closure. `own` (bodies in
   // `own_env`): a guard's own bodies, left out of the closure (what only they could enable
   // cannot change the guard before it fires).

@@ -85,6 +85,7 @@ void Engine::Impl::solve_reals() {
     mentions.emplace_back(inc.vars.begin(), inc.vars.end());
   }
   told_now.assign(n, false);
+  undetermined_now.assign(n, false);
   for (const auto& m : mentions) {
     for (int sl : m) {
       if (static_cast<size_t>(sl) < n) told_now[static_cast<size_t>(sl)] = true;
@@ -265,6 +266,9 @@ void Engine::Impl::solve_reals() {
         }
         std::vector<int> slots;
         for (int p : sr.underdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
+        for (int s : slots) {
+          if (static_cast<size_t>(s) < n) undetermined_now[static_cast<size_t>(s)] = true;
+        }
         // With a constraint on the states left to the interval, the variables only its
         // derivatives determine (a pendulum's multiplier, its accelerations) are left to
         // the interval too (IDACalcIC makes them consistent there).

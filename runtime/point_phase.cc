@@ -116,7 +116,21 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
   }
   std::set<int> reads;
   if (!mentioned_vars(guard, *env, reads)) return p.unknown.empty() && p.by_var.empty();
+  auto undetermined = [&](int v) {
+    return v >= 0 && static_cast<size_t>(v) < undetermined_now.size() &&
+           undetermined_now[static_cast<size_t>(v)];
+  };
   for (int v : reads) {
+    // A variable of the under-determined part has a stale value: a pending body that
+    // tells any variable of that part may determine it.
+    if (undetermined(v)) {
+      for (const auto& [w, bodies] : full->by_var) {
+        if (!undetermined(w)) continue;
+        for (const Node* b : bodies) {
+          if (!is_own(b)) return false;
+        }
+      }
+    }
     // An algebraic variable that no equation of this instant mentions yet has no value.
     const Variable& var = model.vars[static_cast<size_t>(v)];
     if (var.type == lang::TypeKind::kReal && !var.discrete && !var.has_derivative &&
