@@ -197,6 +197,7 @@ struct Declarator {
   SourceRange range;
   ExprPtr array_size;          // `x[N]`; null for a scalar
   ExprPtr init;                // `x = 0`: the initial value at creation; may be null
+  bool guess = false;          // `x guess 0`: init is only a start value (docs/language.md)
   std::vector<Argument> args;  // object fields: `Wheel FL(radius = 0.2)`
 };
 

@@ -97,7 +97,7 @@ std::string declarators_text(const std::vector<Declarator>& ds) {
     s += ds[i].name;
     if (ds[i].array_size) s += "[" + expr_text(*ds[i].array_size) + "]";
     if (!ds[i].args.empty()) s += "(" + args_text(ds[i].args) + ")";
-    if (ds[i].init) s += " = " + expr_text(*ds[i].init);
+    if (ds[i].init) s += (ds[i].guess ? " guess " : " = ") + expr_text(*ds[i].init);
   }
   return s;
 }

@@ -1029,6 +1029,24 @@ class Checker {
     }
   }
 
+  // `var y guess e`: a start value for the initial point, for a real `var` only (a
+  // discrete variable keeps its value, so a value that does not hold means nothing there;
+  // an int or bool is never solved for).
+  void guess(const Node& n, const Declarator& d, const Type& elem) {
+    if (n.discrete) {
+      diags_.error(d.init->range,
+                   fmt::format("a guess is for a 'var', not a discrete variable: '{}' "
+                               "keeps the value it is given (write '= value')",
+                               d.name));
+    } else if (elem.kind != TypeKind::kReal) {
+      diags_.error(d.init->range, fmt::format("a guess is for a real variable: '{}' is {}, which "
+                                              "Newton never solves for (write '= value')",
+                                              d.name, to_string(elem)));
+    } else {
+      result_.guesses.insert(&d);
+    }
+  }
+
   void check_decl(const Node& n) {
     switch (n.kind) {
       case NodeKind::kVar:
@@ -1038,8 +1056,10 @@ class Checker {
           if (d.init) {
             Val v = expr(*d.init);
             Type elem = t.kind == TypeKind::kArray ? t.element_type() : t;
-            expect_assignable(elem, v.type, d.init->range,
-                              fmt::format("initial value of '{}'", d.name));
+            expect_assignable(
+                elem, v.type, d.init->range,
+                fmt::format("{} of '{}'", d.guess ? "guess" : "initial value", d.name));
+            if (d.guess) guess(n, d, elem);
           }
         }
         break;
@@ -1264,6 +1284,12 @@ class Checker {
             Val v = expr(*d.init);
             expect_assignable(var_type(n.type, d), v.type, d.init->range,
                               fmt::format("initial value of '{}'", d.name));
+            if (d.guess) {
+              diags_.error(d.init->range,
+                           fmt::format("a guess is for a variable declared with 'var' (here "
+                                       "'{}' is made by 'new'; give it a value with '=')",
+                                       d.name));
+            }
           }
         }
         scopes_.push_back({&locals, ScopeKind::kEnv});

@@ -96,6 +96,9 @@ struct CheckResult {
     int highest = 1;  ///< the highest derivative written (x'' is 2)
   };
   std::map<const Declarator*, DerivativeVariables> derivative_variables;
+  /// The `var` declarations whose value is only a guess (`var y guess -1`): a start value
+  /// for the initial point's Newton that does not constrain it (docs/language.md).
+  std::set<const Declarator*> guesses;
   /// The top level's layout: slot -> the global there (Resolution::kGlobal).
   std::vector<const Symbol*> global_layout;
   /// The native functions, by slot (Resolution::kNative): the runtime binds each to its

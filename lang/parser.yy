@@ -31,6 +31,8 @@ namespace hcc::lang { struct ParseContext; }
 }
 
 %code {
+#include <fmt/format.h>
+
 #include "lang/ast_builder.h"
 hcc::lang::yy::BisonParser::symbol_type hcc_lang_next_token(hcc::lang::ParseContext& ctx,
                                                             size_t parser_stack_size);
@@ -205,6 +207,18 @@ declarators:
 
 declarator:
   IDENT dims_opt init_opt { $$ = declarator(@1, $1, $2, $3); }
+  /* `guess` is a contextual word: after a declared name no identifier can follow, so
+     `var y guess -1` breaks no model that names something `guess`. */
+| IDENT dims_opt IDENT expr {
+    std::string name = $1, word = $3;
+    if (word != "guess") {
+      ctx.diags.error(@3, fmt::format("expected '=', 'guess', ',' or ';' after '{}', found '{}'",
+                                      name, word));
+      YYERROR;
+    }
+    $$ = declarator(@1, std::move(name), $2, $4);
+    $$.guess = true;
+  }
 ;
 
 dims_opt:

@@ -147,6 +147,28 @@ class Instantiator {
   // at it, so prev(x) at the creation instant is that value (docs/semantics.md). An
   // initial value that reads variables or time is only known once the creation instant
   // is solved: the variable starts at 0 (false) and the initial value's equation sets it.
+  // A declaration's initial value is an equation of the creation instant; a guess only
+  // starts the variable there (a constant, so that it is known before anything runs).
+  void initial_value(int var, const lang::Declarator& d, const EnvPtr& env) {
+    if (!d.init) return;
+    Variable& x = model_.vars[static_cast<size_t>(var)];
+    x.init = d.init->range;
+    if (checked_.guesses.count(&d) == 0) {
+      model_.inits.push_back({var, d.init.get(), env, d.init->range});
+      start_at_initial_value(var, *d.init, *env);
+      return;
+    }
+    x.guess = true;
+    try {
+      x.value = x.left = constant(*d.init, *env);
+    } catch (const RunError& e) {
+      throw ModelError(d.init->range,
+                       fmt::format("a guess must be known when the object is made (literals "
+                                   "and parameters): {}",
+                                   e.what()));
+    }
+  }
+
   void start_at_initial_value(int var, const lang::Expr& init, const Env& env) {
     double v = 0.0;
     try {
@@ -416,18 +438,12 @@ class Instantiator {
             for (size_t i = 0; i < n; ++i) {
               int v = new_var(fmt::format("{}[{}]", path, i), item, d);
               b.vars.push_back(v);
-              if (d.init) {
-                model_.inits.push_back({v, d.init.get(), env, d.init->range});
-                start_at_initial_value(v, *d.init, *env);
-              }
+              initial_value(v, d, env);
             }
           } else {
             b.kind = Binding::kVar;
             b.var = new_var(path, item, d);
-            if (d.init) {
-              model_.inits.push_back({b.var, d.init.get(), env, d.init->range});
-              start_at_initial_value(b.var, *d.init, *env);
-            }
+            initial_value(b.var, d, env);
           }
           member_binding(inst, cls, d.name, d.range) = b;
         }

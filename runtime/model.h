@@ -61,6 +61,10 @@ struct Variable {
   int derivative_var = -1;
   int derivative_of = -1;
   lang::SourceRange decl;
+  // `var y guess -1` (CheckResult::guesses): `value` starts at the guess, and no equation
+  // of the creation instant says so; `init` is where the guess or the initial value is.
+  bool guess = false;
+  lang::SourceRange init;
 };
 
 struct Instance;
