@@ -29,7 +29,9 @@ void Engine::Impl::run() {
       std::swap(due[k], due[static_cast<size_t>(rng() % (k + 1))]);
     }
   }
+  for (const auto& v : model.vars) start_values.push_back(v.value);
   point_phase(due, "start", initial_eqs);
+  note_initial_values();
   while (t < opt.t_end) {
     // A wait whose scope was aborted (by watching) makes no instant.
     std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });

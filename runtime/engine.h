@@ -66,6 +66,9 @@ struct EngineStats {
   // the states chosen), and how often the states were chosen afresh during the run.
   std::vector<std::string> reductions;
   long reselections = 0;
+  // The initial point (docs/semantics.md, "Initial values"): what became of each guess, and
+  // for an index-reduced first mode the fixed values, degrees of freedom and guesses used.
+  std::vector<std::string> initial_values;
 };
 
 class Engine {

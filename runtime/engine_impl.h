@@ -493,6 +493,21 @@ struct Engine::Impl {
   std::vector<double> reduced_values(const Mode& mode);
   // The reduced mode's (y, y') at the model's values, and the model's values from IDA's.
   void reduced_start_point(const Mode& mode, std::vector<double>& y, std::vector<double>& yp);
+  // Initial values (runtime/initial_values.cc; docs/semantics.md, "Initial values"). The
+  // values before the creation instant (guesses among them), and after it which variables
+  // an equation of the creation instant fixed on its own (`var x = 1`, `x' = 2`), where.
+  std::vector<double> start_values;
+  std::vector<char> initial_fixed;
+  std::vector<lang::SourceRange> initial_fixed_at;
+  bool initial_point_done = false;
+  void note_initial_values();
+  // The fixed initial values among the over-determined equations `eq_idx` (indices into
+  // eqs) that a constraint on states contradicts, as an error at the values; none if none.
+  std::optional<RunError> inconsistent_initial_values(const std::vector<int>& eq_idx);
+  // The consistent initial point of an index-reduced first mode: the fixed values imposed or
+  // checked, the guesses for the degrees of freedom left; (y, yp) receive it.
+  void initial_point(const ModeParts& parts, Mode& mode, const std::vector<double>& p,
+                     std::vector<double>& y, std::vector<double>& yp);
   void reduced_copy_back(Mode& mode);
   // The name of a slot of the reduced system: b.x, b.x', ...
   std::string reduced_slot_name(const Mode& mode, solver::VarRef v) const;

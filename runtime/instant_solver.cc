@@ -250,6 +250,7 @@ void Engine::Impl::solve_reals() {
             }
           }
           if (state_constraint && !states.empty()) {
+            if (auto e = inconsistent_initial_values(to_eqs(sr.overdetermined_equations))) throw *e;
             throw structure_error(
                 std::string(t == 0.0 ? "the initial values over-determine the differential "
                                        "variables, or "
@@ -267,8 +268,21 @@ void Engine::Impl::solve_reals() {
         for (int p : sr.underdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
         // With a constraint on the states left to the interval, the variables only its
         // derivatives determine (a pendulum's multiplier, its accelerations) are left to
-        // the interval too (IDACalcIC makes them consistent there).
-        if (!incomplete && !state_constraints_hold) {
+        // the interval too (IDACalcIC makes them consistent there). So they are when the
+        // constraint solves a state freed at the creation instant (`var y guess -1`).
+        bool solves_freed_state = false;
+        if (stats.point_phases == 1) {
+          for (size_t k = 0; k < res.size() && !solves_freed_state; ++k) {
+            if (eqs[static_cast<size_t>(eq_of[k])].init_var >= 0 || mentions[k].empty()) continue;
+            bool states_only = true;
+            for (int sl : mentions[k]) {
+              states_only = states_only && static_cast<size_t>(sl) < n &&
+                            model.vars[static_cast<size_t>(sl)].has_derivative;
+            }
+            solves_freed_state = states_only;
+          }
+        }
+        if (!incomplete && !state_constraints_hold && !solves_freed_state) {
           incomplete = structure_error("under-determined system",
                                        to_eqs(sr.underdetermined_equations), slots);
         }
@@ -306,6 +320,18 @@ void Engine::Impl::solve_reals() {
           fmt::format("the point solve failed at t = {}: {}", t, result.newton.message()));
       for (int k : where_eqs)
         err.notes.push_back({eqs[static_cast<size_t>(k)].range, "in this equation"});
+      if (stats.point_phases == 1) {
+        std::string names;
+        for (int u : result.unknowns) {
+          if (static_cast<size_t>(u) < n)
+            names += (names.empty() ? "" : ", ") + model.vars[static_cast<size_t>(u)].path;
+        }
+        err.notes.push_back(
+            {where_eqs.empty() ? lang::SourceRange{} : eqs[static_cast<size_t>(where_eqs[0])].range,
+             fmt::format("Newton starts from the declared values (0 where none); give {} a "
+                         "start value near the solution, e.g. `var x guess 1`",
+                         names.empty() ? "the unknowns" : names)});
+      }
       throw err;
     }
     for (int s : unk) {
@@ -318,6 +344,43 @@ void Engine::Impl::solve_reals() {
     }
     return;
   }
+}
+
+std::optional<RunError> Engine::Impl::inconsistent_initial_values(const std::vector<int>& eq_idx) {
+  // Fixed initial values of states (`var x = 0.6, y = -0.7`) that a constraint on them
+  // (`x^2 + y^2 = L^2`) contradicts: the error is at the values, naming each.
+  std::vector<int> inits, others;
+  for (int k : eq_idx) {
+    (eqs[static_cast<size_t>(k)].init_var >= 0 ? inits : others).push_back(k);
+  }
+  if (inits.empty() || others.empty()) return std::nullopt;
+  std::string names;
+  for (int k : inits) {
+    const Equation& q = eqs[static_cast<size_t>(k)];
+    names += fmt::format("{}{} = {}", names.empty() ? "" : ", ",
+                         model.vars[static_cast<size_t>(q.init_var)].path,
+                         model.vars[static_cast<size_t>(q.init_var)].value);
+  }
+  const Equation& last = eqs[static_cast<size_t>(inits.back())];
+  RunError err(last.range,
+               fmt::format("at t = {}: the fixed initial values are inconsistent: {} do not "
+                           "satisfy the equation{} below (more fixed values than degrees of "
+                           "freedom must agree; make one of them a guess, `var {} guess ...`, "
+                           "and the equations solve it from there)",
+                           t, names, others.size() == 1 ? "" : "s", [&] {
+                             const std::string& p =
+                                 model.vars[static_cast<size_t>(last.init_var)].path;
+                             return p.substr(p.rfind('.') + 1);
+                           }()));
+  for (int k : inits) {
+    if (k == inits.back()) continue;
+    const Equation& q = eqs[static_cast<size_t>(k)];
+    err.notes.push_back({q.range, fmt::format("the fixed value of {} it conflicts with",
+                                              model.vars[static_cast<size_t>(q.init_var)].path)});
+  }
+  for (int k : others)
+    err.notes.push_back({eqs[static_cast<size_t>(k)].range, "the equation they do not satisfy"});
+  return err;
 }
 
 std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {

@@ -426,6 +426,12 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     yp[k] = v < 0 ? 1.0 : model.vars[static_cast<size_t>(v)].deriv;
   }
   if (mode.reduction) reduced_start_point(mode, y, yp);
+  // The run's first interval: an index-reduced mode's initial point from the fixed values
+  // and guesses (an index-1 mode's is the creation instant's solution).
+  if (!initial_point_done) {
+    initial_point_done = true;
+    if (mode.reduction) initial_point(parts, mode, p, y, yp);
+  }
   auto& ida = *mode.ida;
   ida.set_params(p);
   auto copy_back = [&]() {

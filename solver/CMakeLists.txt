@@ -14,6 +14,7 @@ add_library(hcc_solver STATIC
   pantelides.cc
   index_reduction.cc
   switches.cc
+  initialization.cc
 )
 target_include_directories(hcc_solver PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_solver
