@@ -67,7 +67,9 @@ void Engine::Impl::initial_point(const ModeParts& parts, Mode& mode, const std::
       start_var.push_back(v);
     }
   }
-  auto path = [&](int k) { return model.vars[static_cast<size_t>(start_var[static_cast<size_t>(k)])].path; };
+  auto path = [&](int k) {
+    return model.vars[static_cast<size_t>(start_var[static_cast<size_t>(k)])].path;
+  };
   auto names = [&](const std::vector<int>& ks) {
     std::vector<std::string> s;
     for (int k : ks) s.push_back(path(k));
@@ -86,21 +88,22 @@ void Engine::Impl::initial_point(const ModeParts& parts, Mode& mode, const std::
   }
   auto equation_range = [&](int i) -> std::optional<lang::SourceRange> {
     int o = red.equations()[static_cast<size_t>(i)].original;
-    if (o >= 0 && static_cast<size_t>(o) < parts.eqs.size()) return parts.eqs[static_cast<size_t>(o)].range;
+    if (o >= 0 && static_cast<size_t>(o) < parts.eqs.size())
+      return parts.eqs[static_cast<size_t>(o)].range;
     return std::nullopt;
   };
   if (!ip.ok()) {
     const int v = start_var[static_cast<size_t>(ip.conflict)];
     const Variable& x = model.vars[static_cast<size_t>(v)];
-    RunError err(initial_fixed_at[static_cast<size_t>(v)],
-                 fmt::format("at t = {}: the fixed initial values are inconsistent: {} = {} "
-                             "here, but the equations and the fixed value{} of {} give {} = {} "
-                             "(more fixed values than degrees of freedom ({}) must agree; "
-                             "make one of them a guess: `var {} guess ...`)",
-                             t, x.path, starts[static_cast<size_t>(ip.conflict)].value,
-                             ip.conflict_starts.size() == 1 ? "" : "s",
-                             names(ip.conflict_starts), x.path, ip.implied, ip.degrees_of_freedom,
-                             x.path.substr(x.path.rfind('.') + 1)));
+    RunError err(
+        initial_fixed_at[static_cast<size_t>(v)],
+        fmt::format("at t = {}: the fixed initial values are inconsistent: {} = {} "
+                    "here, but the equations and the fixed value{} of {} give {} = {} "
+                    "(more fixed values than degrees of freedom ({}) must agree; "
+                    "make one of them a guess: `var {} guess ...`)",
+                    t, x.path, starts[static_cast<size_t>(ip.conflict)].value,
+                    ip.conflict_starts.size() == 1 ? "" : "s", names(ip.conflict_starts), x.path,
+                    ip.implied, ip.degrees_of_freedom, x.path.substr(x.path.rfind('.') + 1)));
     for (int k : ip.conflict_starts) {
       int u = start_var[static_cast<size_t>(k)];
       if (starts[static_cast<size_t>(k)].fixed)
@@ -128,13 +131,14 @@ void Engine::Impl::initial_point(const ModeParts& parts, Mode& mode, const std::
     text += fmt::format("; over-specified and consistent: {{{}}} follow from the others",
                         names(ip.redundant));
   if (!ip.guesses_used.empty())
-    text += fmt::format("; under-specified: {{{}}} fixed at their guess or start value (no "
-                        "fixed value determines them)",
-                        names(ip.guesses_used));
+    text += fmt::format(
+        "; under-specified: {{{}}} fixed at their guess or start value (no "
+        "fixed value determines them)",
+        names(ip.guesses_used));
   std::vector<int> solved;
   for (size_t k = 0; k < starts.size(); ++k) {
-    if (!starts[k].fixed && std::find(ip.imposed.begin(), ip.imposed.end(), static_cast<int>(k)) ==
-                                ip.imposed.end())
+    if (!starts[k].fixed &&
+        std::find(ip.imposed.begin(), ip.imposed.end(), static_cast<int>(k)) == ip.imposed.end())
       solved.push_back(static_cast<int>(k));
   }
   if (!solved.empty()) text += fmt::format("; solved from the equations: {{{}}}", names(solved));

@@ -182,12 +182,14 @@ InitialPoint solve_initial_point(ExprPool& pool, std::span<const ExprId> equatio
     }
     w = trial;
     f = ft;
-    if (lambda == 1.0 && dx.cwiseAbs().maxCoeff() <= 1e-15 * (1.0 + Eigen::Map<Vector>(w.data(), ei(n)).cwiseAbs().maxCoeff()))
+    if (lambda == 1.0 &&
+        dx.cwiseAbs().maxCoeff() <=
+            1e-15 * (1.0 + Eigen::Map<Vector>(w.data(), ei(n)).cwiseAbs().maxCoeff()))
       break;
   }
   if (!(f.cwiseAbs().maxCoeff() <= std::sqrt(kInitialResidualTolerance)))
-    throw InitialPointError(fmt::format("Newton stopped with the largest residual {:g}",
-                                        f.cwiseAbs().maxCoeff()));
+    throw InitialPointError(
+        fmt::format("Newton stopped with the largest residual {:g}", f.cwiseAbs().maxCoeff()));
   out.values = w;
 
   // Redundant fixed values: each must be what the rest gives.

@@ -17,6 +17,7 @@ hcc_solver_test(newton_test)
 hcc_solver_test(ida_solver_test)
 hcc_solver_test(index_check_test)
 hcc_solver_test(switches_test)
+hcc_solver_test(initialization_test)
 
 # The project's N_Vector against SUNDIALS' packaged serial vector (and IDA with each).
 add_executable(fast_vector_test fast_vector_test.cc)
