@@ -1284,12 +1284,6 @@ class Checker {
             Val v = expr(*d.init);
             expect_assignable(var_type(n.type, d), v.type, d.init->range,
                               fmt::format("initial value of '{}'", d.name));
-            if (d.guess) {
-              diags_.error(d.init->range,
-                           fmt::format("a guess is for a variable declared with 'var' (here "
-                                       "'{}' is made by 'new'; give it a value with '=')",
-                                       d.name));
-            }
           }
         }
         scopes_.push_back({&locals, ScopeKind::kEnv});

@@ -86,8 +86,8 @@ using namespace hcc::lang::build;
 %nterm <hcc::lang::Param> param
 %nterm <hcc::lang::TypeName> type scalar_type
 %nterm <std::vector<hcc::lang::Argument>> args args_opt arg_list
-%nterm <std::vector<hcc::lang::Declarator>> declarators object_declarators
-%nterm <hcc::lang::Declarator> declarator object_declarator
+%nterm <std::vector<hcc::lang::Declarator>> declarators object_declarators var_declarators
+%nterm <hcc::lang::Declarator> declarator object_declarator var_declarator
 %nterm <hcc::lang::NodePtr> extends_opt
 
 %precedence THEN
@@ -194,10 +194,10 @@ scalar_type:
 ;
 
 var_decl:
-  "var" declarators                  { $$ = var_decl(@$, false, TypeName{}, $2); }
-| "var" scalar_type declarators      { $$ = var_decl(@$, false, $2, $3); }
-| "discrete" declarators             { $$ = var_decl(@$, true, TypeName{}, $2); }
-| "discrete" scalar_type declarators { $$ = var_decl(@$, true, $2, $3); }
+  "var" var_declarators              { $$ = var_decl(@$, false, TypeName{}, $2); }
+| "var" scalar_type var_declarators  { $$ = var_decl(@$, false, $2, $3); }
+| "discrete" var_declarators         { $$ = var_decl(@$, true, TypeName{}, $2); }
+| "discrete" scalar_type var_declarators { $$ = var_decl(@$, true, $2, $3); }
 ;
 
 declarators:
@@ -205,18 +205,31 @@ declarators:
 | declarators "," declarator { $$ = $1; $$.push_back($3); }
 ;
 
+/* `var` and `discrete` declarators may give a guess instead of an initial value (the
+   checker accepts it for a real `var` only; docs/language.md); `new`'s may not. */
+var_declarators:
+  var_declarator                     { $$.push_back($1); }
+| var_declarators "," var_declarator { $$ = $1; $$.push_back($3); }
+;
+
 declarator:
   IDENT dims_opt init_opt { $$ = declarator(@1, $1, $2, $3); }
+;
+
+var_declarator:
+  declarator { $$ = $1; }
   /* `guess` is a contextual word: after a declared name no identifier can follow, so
      `var y guess -1` breaks no model that names something `guess`. */
-| IDENT dims_opt IDENT expr {
-    std::string name = $1, word = $3;
-    if (word != "guess") {
-      ctx.diags.error(@3, fmt::format("expected '=', 'guess', ',' or ';' after '{}', found '{}'",
-                                      name, word));
+| IDENT dims_opt IDENT {
+    // Checked before the expression, so that a missing ';' (`var x` then `x = 1`) is
+    // reported at the second name.
+    if ($3 != "guess") {
+      ctx.diags.error(@3, "unexpected identifier; expected '[', ',', ';' or '=' (or 'guess' "
+                          "and a start value)");
       YYERROR;
     }
-    $$ = declarator(@1, std::move(name), $2, $4);
+  } expr {
+    $$ = declarator(@1, $1, $2, $5);
     $$.guess = true;
   }
 ;

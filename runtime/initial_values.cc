@@ -20,8 +20,8 @@ void Engine::Impl::note_initial_values() {
       r = q.init_var >= 0
               ? point_pool.sub(point_pool.var(q.init_var), lower_point(*q.expr, *q.env))
               : point_pool.sub(lower_point(*q.expr->a, *q.env), lower_point(*q.expr->b, *q.env));
-    } catch (const RunError&) {
-      continue;
+    } catch (const std::exception&) {
+      continue;  // not lowered here: it fixes nothing the initial point needs to know
     }
     auto vars = solver::incidence(point_pool, r).vars;
     if (vars.size() != 1 || static_cast<size_t>(vars[0]) >= n) continue;
@@ -80,11 +80,14 @@ void Engine::Impl::initial_point(const ModeParts& parts, Mode& mode, const std::
     ip = solver::solve_initial_point(*mode.pool, red.working_residuals(), values.size(), starts,
                                      values, p, t);
   } catch (const solver::InitialPointError& e) {
-    lang::SourceRange at = parts.eqs.empty() ? lang::SourceRange{} : parts.eqs[0].range;
-    throw RunError(at, fmt::format("at t = {}: no consistent initial point: {} (give the "
-                                   "values as guesses, `var y guess -1`, or closer to a "
-                                   "solution)",
-                                   t, e.what()));
+    // Not a conflict of fixed values (those are found after a converged solve): the start
+    // point stays as it is and IDACalcIC repairs it, as for any other interval.
+    stats.initial_values.push_back(
+        fmt::format("initial point at t = {}: the engine's Newton failed ({}); IDACalcIC "
+                    "starts the reduced mode from the creation instant's values instead, "
+                    "keeping its states",
+                    t, e.what()));
+    return;
   }
   auto equation_range = [&](int i) -> std::optional<lang::SourceRange> {
     int o = red.equations()[static_cast<size_t>(i)].original;

@@ -357,17 +357,23 @@ std::optional<RunError> Engine::Impl::inconsistent_initial_values(const std::vec
   std::string names;
   for (int k : inits) {
     const Equation& q = eqs[static_cast<size_t>(k)];
+    double value = model.vars[static_cast<size_t>(q.init_var)].value;
+    try {
+      auto c = ctx();
+      value = eval(*q.expr, *q.env, c);
+    } catch (const RunError&) {
+    }
     names += fmt::format("{}{} = {}", names.empty() ? "" : ", ",
-                         model.vars[static_cast<size_t>(q.init_var)].path,
-                         model.vars[static_cast<size_t>(q.init_var)].value);
+                         model.vars[static_cast<size_t>(q.init_var)].path, value);
   }
   const Equation& last = eqs[static_cast<size_t>(inits.back())];
   RunError err(last.range,
-               fmt::format("at t = {}: the fixed initial values are inconsistent: {} do not "
+               fmt::format("at t = {}: the fixed initial value{} inconsistent: {} {} not "
                            "satisfy the equation{} below (more fixed values than degrees of "
                            "freedom must agree; make one of them a guess, `var {} guess ...`, "
                            "and the equations solve it from there)",
-                           t, names, others.size() == 1 ? "" : "s", [&] {
+                           t, inits.size() == 1 ? " is" : "s are", names,
+                           inits.size() == 1 ? "does" : "do", others.size() == 1 ? "" : "s", [&] {
                              const std::string& p =
                                  model.vars[static_cast<size_t>(last.init_var)].path;
                              return p.substr(p.rfind('.') + 1);

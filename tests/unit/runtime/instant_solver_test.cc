@@ -102,7 +102,7 @@ y = 2
   ASSERT_TRUE(p.ok());
   auto r = thrown_by([&] { p.start(); });
   ASSERT_TRUE(r.thrown);
-  EXPECT_NE(r.message.find("the initial values over-determine the differential variables"),
+  EXPECT_NE(r.message.find("the fixed initial value is inconsistent: y = 1 does not satisfy"),
             std::string::npos)
       << r.message;
 }
