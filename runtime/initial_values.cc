@@ -29,6 +29,25 @@ void Engine::Impl::note_initial_values() {
     if (!initial_fixed[v]) initial_fixed_at[v] = q.range;
     initial_fixed[v] = 1;
   }
+  // A fixed value of an algebraic variable that another equation overrode (it gave way,
+  // docs/semantics.md): it was only Newton's start.
+  for (const auto& init : model.inits) {
+    const Variable& v = model.vars[static_cast<size_t>(init.var)];
+    if (v.type != lang::TypeKind::kReal || v.has_derivative || v.derivative_of >= 0) continue;
+    double declared = 0.0;
+    try {
+      auto c = ctx();
+      declared = eval(*init.value, *init.env, c);
+    } catch (const RunError&) {
+      continue;
+    }
+    // (Not for a rounding error of Newton's: the value agreed.)
+    if (std::abs(declared - v.value) > 1e-12 * (1.0 + std::abs(declared)))
+      stats.initial_values.push_back(
+          fmt::format("initial value: {} = {} from the equations; its declared value {} gave "
+                      "way (it started Newton)",
+                      v.path, v.value, declared));
+  }
   for (size_t i = 0; i < n && i < start_values.size(); ++i) {
     const Variable& v = model.vars[i];
     if (!v.guess) continue;
