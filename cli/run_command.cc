@@ -310,6 +310,8 @@ int run_model(const RunOptions& o, std::ostream& err) {
         "residual evaluations\n",
         s.point_phases, s.instant_attempts, s.intervals, s.modes_compiled, s.ida_steps,
         s.residual_evals);
+    err << fmt::format("hcc: {} IDA (re)initialisations, {} intervals went on without IDAReInit\n",
+                       s.ida_inits, s.ida_resumed);
     for (const auto& r : s.reductions) err << "hcc: " << r << "\n";
     if (!s.reductions.empty()) err << fmt::format("hcc: {} state re-selections\n", s.reselections);
   }

@@ -61,6 +61,11 @@ struct EngineStats {
   long modes_compiled = 0;
   long ida_steps = 0;
   long residual_evals = 0;
+  // IDA (re)initialisations (IDAInit, IDAReInit) at the start of an interval, and the
+  // intervals that went on from where IDA stood instead (an event that left the mode, its
+  // parameters and the continuous state as they were).
+  long ida_inits = 0;
+  long ida_resumed = 0;
   long instant_attempts = 0;  // replays of instants while searching the defaults' choices
   // Index reduction: one line per reduced mode compiled (the equations differentiated and
   // the states chosen), and how often the states were chosen afresh during the run.

@@ -18,6 +18,7 @@
 #include <ostream>
 #include <random>
 #include <set>
+#include <span>
 #include <tuple>
 
 #include "runtime/evaluator.h"
@@ -155,6 +156,13 @@ constexpr double kReselectCheckSteps = 8.0;
 // |y| / 4 with x'' the dummy) lost energy visibly (1e-5 J/kg in 5 ms at rtol 1e-9) before
 // the switch; 2 switches at |x| = |y| / 2, which costs no more restarts.
 constexpr double kRuntimeReselectGrowth = 2.0;
+// An interval goes on without IDAReInit (interval_phase) only when the point phase left
+// the algebraic unknowns and the rates within this fraction of IDA's error weight
+// (rtol |v| + atol) of IDA's own: far above the rounding and interpolation differences of
+// an instant that changed nothing (1e-8 of the weight on the bouncing ball and
+// Robertson), well below what IDA's error test accepts, so a value the instant really
+// changed restarts IDA.
+constexpr double kResumeTolerance = 0.1;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -227,6 +235,12 @@ struct Engine::Impl {
     // not hold (derivatives above the first) when the mode restarts at that time.
     std::vector<double> values;
     double values_t = std::numeric_limits<double>::quiet_NaN();
+    // Going on without IDAReInit (interval_phase): `resumable` when the last interval on
+    // this mode ended normally, at IDA's own (t, y, y'), with these parameter values; and
+    // IDA's counters already added to EngineStats since its last (re)initialisation.
+    bool resumable = false;
+    std::vector<double> resume_params;
+    long steps_counted = 0, residual_evals_counted = 0;
   };
   // In Mode::unknowns: a slot the index reduction added (no model variable).
   static constexpr int kReducedSlot = -2;
@@ -236,6 +250,9 @@ struct Engine::Impl {
   // without time advancing (a sliding mode).
   bool switched = false;
   int switch_restarts_here = 0;
+  // The mode of the last interval that ended normally (only compared, never dereferenced:
+  // a mode built later at the same address is not `resumable`).
+  const Mode* last_interval_mode = nullptr;
 
   // Per-instant state.
   std::vector<Equation> eqs;
@@ -533,6 +550,10 @@ struct Engine::Impl {
   RunError ida_failure(const solver::IdaError& e, const ModeParts& parts, const Mode& mode,
                        const std::vector<double>& p);
   std::map<Atom, int> interval_phase(double stop);
+  // IDAInit / IDAReInit of a mode's solver at (t0, y, y'), counted in EngineStats.
+  void init_ida(Mode& mode, double t0, std::span<const double> y, std::span<const double> yp);
+  // Adds IDA's counters since the last call (or init_ida) to EngineStats.
+  void count_ida(Mode& mode);
   /// Judges on a short probe of the interval the when and every conditions whose atoms sit
   /// exactly on their boundary without moving at first order; true when one rises there (an
   /// edge right after the instant). Leaves IDA at the interval's start.

@@ -288,12 +288,19 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   // y'' = 1), far below any event spacing the run resolves.
   const double dt = std::min(kEdgeProbeTime * (1.0 + std::abs(t0)), 0.5 * (stop - t0));
   if (!(dt > 0.0)) return false;
+  // An interval that went on without IDAReInit has IDA ahead of t0 already: the probe
+  // starts it afresh at t0 (it restarts IDA there afterwards in any case).
+  if (ida.current_time() > t0) {
+    count_ida(mode);
+    init_ida(mode, t0, y0, yp0);
+  }
   ida.set_stop_time(t0 + dt);
   try {
     ida.advance(t0 + dt);
   } catch (const solver::IdaError&) {
     // The probe cannot step: the interval itself will meet the failure and report it.
-    ida.init(t0, y0, yp0);
+    count_ida(mode);
+    init_ida(mode, t0, y0, yp0);
     ida.set_stop_time(stop);
     return false;
   }
@@ -310,7 +317,8 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
     later.push_back(eval_bool(*w->cond, *w->env, c));
   }
   for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
-  ida.init(t0, y0, yp0);
+  count_ida(mode);
+  init_ida(mode, t0, y0, yp0);
   ida.set_stop_time(stop);
   bool edge = false;
   for (size_t k = 0; k < undecided.size(); ++k) {
@@ -322,6 +330,21 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
     if (w.kind == Watcher::kEvery) w.last = later[k];
   }
   return edge;
+}
+
+void Engine::Impl::init_ida(Mode& mode, double t0, std::span<const double> y,
+                            std::span<const double> yp) {
+  mode.ida->init(t0, y, yp);
+  mode.steps_counted = mode.residual_evals_counted = 0;
+  ++stats.ida_inits;
+}
+
+void Engine::Impl::count_ida(Mode& mode) {
+  auto s = mode.ida->stats();
+  stats.ida_steps += s.steps - mode.steps_counted;
+  stats.residual_evals += s.residual_evals - mode.residual_evals_counted;
+  mode.steps_counted = s.steps;
+  mode.residual_evals_counted = s.residual_evals;
 }
 
 std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
@@ -439,10 +462,40 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       model.vars[static_cast<size_t>(v)].deriv = yyp[k];
     }
   };
-  ida.init(t, y, yp);
+  // IDA goes on from where it stopped, without IDAReInit, when nothing it sees changed
+  // since: the same mode as the last interval's (equations, root functions), the same
+  // parameter values, at IDA's own time, and the differential unknowns exactly IDA's (an
+  // `every` tick, a root whose event changed nothing, or only discrete values the equations
+  // do not read). Its step size and history then carry on, as in a hand-written IDA loop.
+  // The algebraic unknowns and the rates follow from those in an index-1 mode: the point
+  // phase solved them afresh, a rounding or an interpolation error away from IDA's; a
+  // difference above kResumeTolerance of IDA's error weight is something the instant
+  // really changed (another root of an algebraic equation) and restarts IDA, as does
+  // anything else, and a stop time (a new wait) before the time IDA has integrated to
+  // internally. Not for reduced modes (their states are re-selected at restarts).
+  bool resume = mode.resumable && last_interval_mode == &mode && !mode.reduction && ida.t() == t &&
+                ida.current_time() <= stop && p == mode.resume_params;
+  if (resume) {
+    const auto& differential = ida.differential();
+    auto iy = ida.y(), iyp = ida.yp();
+    auto close = [&](double u, double v) {
+      return std::abs(u - v) <=
+             kResumeTolerance * (opt.rtol * std::max(std::abs(u), std::abs(v)) + opt.atol);
+    };
+    for (size_t k = 0; k < y.size() && resume; ++k) {
+      bool diff = k < differential.size() && differential[k];
+      resume = (diff ? y[k] == iy[k] : close(y[k], iy[k])) && close(yp[k], iyp[k]);
+    }
+  }
+  mode.resumable = false;
+  if (resume) {
+    ++stats.ida_resumed;
+  } else {
+    init_ida(mode, t, y, yp);
+  }
   // The interval's mode can differ from the point's (a plain bool no longer told, a guard
   // judged on the right limit): then (y, y') is not consistent and IDA must repair it.
-  {
+  if (!resume) {
     double worst = 0.0;
     solver::EvalPoint at{y.data(), yp.data(), p.data(), t};
     for (auto r : mode.residuals)
@@ -462,7 +515,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           y[k] = model.vars[static_cast<size_t>(v)].value;
           yp[k] = model.vars[static_cast<size_t>(v)].deriv;
         }
-        ida.init(t, y, yp);
+        init_ida(mode, t, y, yp);
       }
     }
   }
@@ -597,15 +650,16 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       }
     }
   } catch (const solver::IdaError& e) {
-    auto s = ida.stats();
-    stats.ida_steps += s.steps;
-    stats.residual_evals += s.residual_evals;
+    count_ida(mode);
     t = e.time();  // the run stopped here, not at the last row
     throw ida_failure(e, parts, mode, p);
   }
-  auto s = ida.stats();
-  stats.ida_steps += s.steps;
-  stats.residual_evals += s.residual_evals;
+  count_ida(mode);
+  // IDA stands at (t, y, y') of the model's values now (copy_back), unless the interval
+  // ended at a stop time IDA reached only within rounding.
+  mode.resumable = !switched;
+  mode.resume_params = std::move(p);
+  last_interval_mode = &mode;
   return fired;
 }
 

@@ -386,6 +386,14 @@ double IntervalSolver::t() const { return impl_->t; }
 std::span<const double> IntervalSolver::y() const { return {data(impl_->yy), impl_->n}; }
 std::span<const double> IntervalSolver::yp() const { return {data(impl_->yp), impl_->n}; }
 
+double IntervalSolver::current_time() const {
+  Impl& m = *impl_;
+  if (m.mem == nullptr) return m.t;
+  sunrealtype tn = m.t;
+  m.check(IDAGetCurrentTime(m.mem, &tn), "IDAGetCurrentTime");
+  return static_cast<double>(tn);
+}
+
 double IntervalSolver::current_step() const {
   Impl& m = *impl_;
   if (m.mem == nullptr) return 0.0;

@@ -162,6 +162,9 @@ class IntervalSolver {
   std::span<const double> y() const;
   std::span<const double> yp() const;
   IdaStats stats() const;
+  /// How far IDA has integrated internally (IDAGetCurrentTime): at or after `t()`, which
+  /// may be interpolated (a root, an output time); `t()` before `init`.
+  double current_time() const;
   /// The step size IDA will try next (IDAGetCurrentStep); 0 before `init`.
   double current_step() const;
   /// |local error estimate| x error weight per unknown after the last step (or failure):
