@@ -1,9 +1,7 @@
 #include "runtime/csv_recorder.h"
 
-#include <fmt/format.h>
-
+#include <charconv>
 #include <cmath>
-#include <iterator>
 #include <ostream>
 
 namespace hcc::runtime {
@@ -29,26 +27,33 @@ bool glob_match(const std::string& pattern, const std::string& path) {
   return p == pattern.size();
 }
 
+// The longest shortest form of a double: sign, 17 digits, point, `e-308` (24), with room.
+constexpr size_t kNumberChars = 32;
+
+void append_number(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";  // the sign of a NaN means nothing to a reader
+    return;
+  }
+  char tmp[kNumberChars];
+  // `+ 0.0` turns -0 into 0 (a solver's -0 is noise to a reader).
+  auto r = std::to_chars(tmp, tmp + sizeof tmp, v + 0.0);
+  out.append(tmp, r.ptr);
+}
+
 CsvRecorder::CsvRecorder(std::ostream& csv, std::ostream* events, std::vector<std::string> patterns)
     : csv_(csv), events_(events), patterns_(std::move(patterns)) {}
 
 namespace {
 
-// Shortest round-trip form (fmt's `{}`); `+ 0.0` turns -0 into 0 (a solver's -0 is noise
-// to a reader).
-void put_number(fmt::memory_buffer& b, double v) {
-  fmt::format_to(std::back_inserter(b), "{}", v + 0.0);
-}
-
-void write(std::ostream& os, const fmt::memory_buffer& b) {
+void write(std::ostream& os, const std::string& b) {
   os.write(b.data(), static_cast<std::streamsize>(b.size()));
 }
 
 }  // namespace
 
 void CsvRecorder::begin(const Model& model) {
-  fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "time");
+  buf_ = "time";
   for (size_t i = 0; i < model.vars.size(); ++i) {
     const Variable& v = model.vars[i];
     if (v.local) continue;
@@ -56,10 +61,11 @@ void CsvRecorder::begin(const Model& model) {
     for (const auto& p : patterns_) keep = keep || glob_match(p, v.path);
     if (!keep) continue;
     columns_.push_back(static_cast<int>(i));
-    fmt::format_to(std::back_inserter(b), ",{}", v.path);
+    buf_ += ',';
+    buf_ += v.path;
   }
-  b.push_back('\n');
-  write(csv_, b);
+  buf_ += '\n';
+  write(csv_, buf_);
   if (events_) *events_ << "time,cause,changed\n";
 }
 
@@ -68,14 +74,14 @@ void CsvRecorder::row(double t, const Model& model, bool left_limit) {
   if (left_limit && last_t_ < 0) return;
   // A step row exactly at a point's time is the same as the point's left-limit row.
   if (!left_limit && last_t_ == t && !last_left_) return;
-  fmt::memory_buffer b;
-  put_number(b, t);
+  buf_.clear();
+  append_number(buf_, t);
   for (int i : columns_) {
-    b.push_back(',');
-    put_number(b, model.vars[static_cast<size_t>(i)].value);
+    buf_ += ',';
+    append_number(buf_, model.vars[static_cast<size_t>(i)].value);
   }
-  b.push_back('\n');
-  write(csv_, b);
+  buf_ += '\n';
+  write(csv_, buf_);
   last_t_ = t;
   last_left_ = left_limit;
 }
@@ -83,23 +89,27 @@ void CsvRecorder::row(double t, const Model& model, bool left_limit) {
 void CsvRecorder::event(double t, const std::string& cause, const std::vector<int>& changed,
                         const Model& model) {
   if (!events_) return;
-  fmt::memory_buffer list;
+  std::string list;
   for (int i : changed) {
     const Variable& v = model.vars[static_cast<size_t>(i)];
     // Only real changes: not 0 -> -0, not NaN -> NaN.
     if (v.left == v.value || (std::isnan(v.left) && std::isnan(v.value))) continue;
-    if (list.size() > 0) fmt::format_to(std::back_inserter(list), "; ");
-    fmt::format_to(std::back_inserter(list), "{}: ", v.path);
-    put_number(list, v.left);
-    fmt::format_to(std::back_inserter(list), " -> ");
-    put_number(list, v.value);
+    if (!list.empty()) list += "; ";
+    list += v.path;
+    list += ": ";
+    append_number(list, v.left);
+    list += " -> ";
+    append_number(list, v.value);
   }
   std::string c = cause;
   while (!c.empty() && c.back() == ' ') c.pop_back();
-  fmt::memory_buffer b;
-  put_number(b, t);
-  fmt::format_to(std::back_inserter(b), ",\"{}\",\"{}\"\n", c,
-                 std::string_view(list.data(), list.size()));
+  std::string b;
+  append_number(b, t);
+  b += ",\"";
+  b += c;
+  b += "\",\"";
+  b += list;
+  b += "\"\n";
   write(*events_, b);
 }
 
