@@ -157,11 +157,10 @@ constexpr double kReselectCheckSteps = 8.0;
 // the switch; 2 switches at |x| = |y| / 2, which costs no more restarts.
 constexpr double kRuntimeReselectGrowth = 2.0;
 // An interval goes on without IDAReInit (interval_phase) only when the point phase left
-// the algebraic unknowns and the rates within this fraction of IDA's error weight
-// (rtol |v| + atol) of IDA's own: far above the rounding and interpolation differences of
-// an instant that changed nothing (1e-8 of the weight on the bouncing ball and
-// Robertson), well below what IDA's error test accepts, so a value the instant really
-// changed restarts IDA.
+// the algebraic unknowns within this fraction of IDA's error weight (rtol |v| + atol) of
+// IDA's own: far above the rounding differences of an instant that changed nothing (1e-8
+// of the weight on Robertson's y3), well below what IDA's error test accepts, so a value
+// the instant really changed restarts IDA.
 constexpr double kResumeTolerance = 0.1;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the

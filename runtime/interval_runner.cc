@@ -468,23 +468,24 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   // `every` tick, a root whose event changed nothing, or only discrete values the equations
   // do not read). Its step size and history then carry on, as in a hand-written IDA loop.
   // The algebraic unknowns and the rates follow from those in an index-1 mode: the point
-  // phase solved them afresh, a rounding or an interpolation error away from IDA's; a
-  // difference above kResumeTolerance of IDA's error weight is something the instant
-  // really changed (another root of an algebraic equation) and restarts IDA, as does
+  // phase solved them afresh, a rounding or an interpolation error away from IDA's. The
+  // rates are not compared (IDA's interpolated rate is the least accurate: 2e-5 off at
+  // the apex of a ball whose gravity varies with time); an algebraic value more than
+  // kResumeTolerance of IDA's error weight away is something the instant really changed
+  // (another root of an algebraic equation) and restarts IDA, as does
   // anything else, and a stop time (a new wait) before the time IDA has integrated to
   // internally. Not for reduced modes (their states are re-selected at restarts).
   bool resume = mode.resumable && last_interval_mode == &mode && !mode.reduction && ida.t() == t &&
                 ida.current_time() <= stop && p == mode.resume_params;
   if (resume) {
     const auto& differential = ida.differential();
-    auto iy = ida.y(), iyp = ida.yp();
-    auto close = [&](double u, double v) {
-      return std::abs(u - v) <=
-             kResumeTolerance * (opt.rtol * std::max(std::abs(u), std::abs(v)) + opt.atol);
-    };
+    auto iy = ida.y();
     for (size_t k = 0; k < y.size() && resume; ++k) {
-      bool diff = k < differential.size() && differential[k];
-      resume = (diff ? y[k] == iy[k] : close(y[k], iy[k])) && close(yp[k], iyp[k]);
+      // The time slot (unknowns -1: time' = 1) is IDA's interpolated time, a rounding
+      // error away from the event's time.
+      bool exact = k < differential.size() && differential[k] && mode.unknowns[k] >= 0;
+      double weight = opt.rtol * std::max(std::abs(y[k]), std::abs(iy[k])) + opt.atol;
+      resume = exact ? y[k] == iy[k] : std::abs(y[k] - iy[k]) <= kResumeTolerance * weight;
     }
   }
   mode.resumable = false;
