@@ -1,6 +1,9 @@
 // Expanding agents: running an agent at an instant (tells, bool tells, asks, watchers,
 // waits, the environments of `new` and `forall`), firing method calls and prints, and
 // collecting an interval's equations, guards and bool tells (collect).
+#include <algorithm>
+#include <tuple>
+
 #include "runtime/engine_impl.h"
 
 namespace hcc::runtime {
@@ -292,6 +295,57 @@ std::vector<std::pair<lang::SourceRange, std::string>> Engine::Impl::call_notes(
     break;
   }
   return notes;
+}
+
+RunError Engine::Impl::at_colliding_calls(RunError err, const std::vector<const Env*>& envs,
+                                          double time) {
+  // The outermost call site of each tell: the last one recorded for its nearest method body
+  // (call_sites holds innermost first; past kMaxCallNotes the chain is cut, and the last one
+  // kept stands for it).
+  std::vector<lang::SourceRange> sites;
+  auto before = [](const lang::SourceRange& a, const lang::SourceRange& b) {
+    return std::tie(a.file, a.begin.line, a.begin.column) <
+           std::tie(b.file, b.begin.line, b.begin.column);
+  };
+  for (const Env* env : envs) {
+    for (const Env* e = env; e != nullptr; e = e->parent.get()) {
+      if (e->call_sites.empty()) continue;
+      const lang::SourceRange& r = e->call_sites.back();
+      bool seen = std::any_of(sites.begin(), sites.end(), [&](const lang::SourceRange& s) {
+        return !before(s, r) && !before(r, s);
+      });
+      if (!seen) sites.push_back(r);
+      break;
+    }
+  }
+  if (sites.size() < 2) return err;
+  std::sort(sites.begin(), sites.end(), before);
+  std::string what = err.what();
+  std::string prefix = fmt::format("at t = {}: ", time);
+  if (what.rfind(prefix, 0) == 0) what.erase(0, prefix.size());
+  std::string inner = fmt::format(" at t = {}:", time);  // "over-determined system at t = 1:"
+  if (auto at = what.find(inner); at != std::string::npos) {
+    what = what.substr(0, at) + ":" + what.substr(at + inner.size());
+  }
+  RunError moved(sites.back(), fmt::format("{}calls at the same instant contradict each other: {}",
+                                           prefix, what));
+  for (size_t i = 0; i + 1 < sites.size(); ++i) {
+    moved.notes.push_back({sites[i], "contradicts this call"});
+  }
+  // Then where the contradiction is, each place once (an over-determined system lists
+  // the equations of every call).
+  auto same = [&](const lang::SourceRange& a, const lang::SourceRange& b) {
+    return !before(a, b) && !before(b, a);
+  };
+  std::vector<lang::SourceRange> noted;
+  auto add = [&](const lang::SourceRange& r, const std::string& text) {
+    if (std::any_of(noted.begin(), noted.end(), [&](const auto& n) { return same(n, r); })) return;
+    noted.push_back(r);
+    moved.notes.push_back({r, text});
+  };
+  add(err.where(), "the contradiction");
+  for (auto& n : err.notes) add(n.first, n.second);
+  return moved;
 }
 
 void Engine::Impl::do_print(const Job& job) {

@@ -332,6 +332,13 @@ struct Engine::Impl {
   // The method calls that led to `env` (innermost first), as notes for an error.
   static std::vector<std::pair<lang::SourceRange, std::string>> call_notes(const Env* env);
 
+  // A contradiction among tells that method calls from two or more different places made
+  // (two commands at one instant, `time`) is the calls' mistake, not the method bodies':
+  // `err` moves to the last of those outermost call sites, with a note at each other one, then
+  // its own location and notes. Unchanged when the tells come from fewer than two sites.
+  static RunError at_colliding_calls(RunError err, const std::vector<const Env*>& envs,
+                                     double time);
+
   void do_print(const Job& job);
 
   // What the bodies still pending at this instant could tell (see attempt_instant): per

@@ -260,8 +260,11 @@ void Engine::Impl::solve_reals() {
                     "system",
                 to_eqs(sr.overdetermined_equations), states);
           }
-          throw structure_error("over-determined system", to_eqs(sr.overdetermined_equations),
-                                slots);
+          std::vector<int> involved = to_eqs(sr.overdetermined_equations);
+          std::vector<const Env*> envs;
+          for (int k : involved) envs.push_back(eqs[static_cast<size_t>(k)].env.get());
+          throw at_colliding_calls(structure_error("over-determined system", involved, slots), envs,
+                                   t);
         }
         std::vector<int> slots;
         for (int p : sr.underdetermined_variables) slots.push_back(unk[static_cast<size_t>(p)]);
@@ -327,6 +330,7 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
   for (const auto& b : bools) {
     if (!b.initial) told_otherwise[static_cast<size_t>(b.var)] = true;
   }
+  std::vector<const BoolTell*> teller(nvars(), nullptr);  // the tell that set each slot
   for (const auto& b : bools) {
     if (b.initial && told_otherwise[static_cast<size_t>(b.var)]) continue;
     double v = 1.0;
@@ -339,11 +343,15 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
     if (b.negate) v = 1.0 - v;
     double& slot = next[static_cast<size_t>(b.var)];
     if (slot >= 0 && slot != v) {
-      throw RunError(b.range, fmt::format("at t = {}: contradictory tells: bool {} is told both "
-                                          "true and false",
-                                          t, model.vars[static_cast<size_t>(b.var)].path));
+      const BoolTell* other = teller[static_cast<size_t>(b.var)];
+      RunError err(b.range, fmt::format("at t = {}: contradictory tells: bool {} is told both "
+                                        "true and false",
+                                        t, model.vars[static_cast<size_t>(b.var)].path));
+      err.notes.push_back({other->range, "the other tell"});
+      throw at_colliding_calls(std::move(err), {other->env.get(), b.env.get()}, t);
     }
     slot = v;
+    teller[static_cast<size_t>(b.var)] = &b;
   }
   return next;
 }
