@@ -45,6 +45,34 @@ void report(const runtime::RunError& e, lang::Diagnostics& diags, std::ostream& 
   }
 }
 
+// The notes about waits still pending at the end of a run: each names its script line and
+// its time. A model that reschedules itself (a periodic sampler) has one pending wait per
+// line, so the count stays small; past this many lines only their number is said, so that a
+// model with many timed commands after --until does not bury the rest of stderr.
+constexpr size_t kMaxPendingNotes = 10;
+
+void report_pending(const std::vector<runtime::PendingWait>& pending, double until,
+                    lang::Diagnostics& diags, std::ostream& err) {
+  size_t shown = 0;
+  for (const auto& p : pending) {
+    if (shown == kMaxPendingNotes) break;
+    std::string text =
+        fmt::format("scheduled for t = {}, after the end of the run (--until {}): it did not run",
+                    p.time, until);
+    if (p.where.valid()) {
+      lang::Diagnostic d{lang::Severity::kNote, p.where, text, {}};
+      err << diags.render(d);
+    } else {
+      err << "hcc: note: a wait " << text << "\n";
+    }
+    ++shown;
+  }
+  if (pending.size() > shown) {
+    err << fmt::format("hcc: note: and {} more lines with waits after the end of the run\n",
+                       pending.size() - shown);
+  }
+}
+
 bool parse_params(const std::vector<std::string>& in, std::map<std::string, double>& out,
                   std::ostream& err) {
   for (const auto& p : in) {
@@ -287,6 +315,9 @@ int run_model(const RunOptions& o, std::ostream& err) {
   }
   std::string where =
       csv_path == "-" ? std::string("standard output") : fmt::format("'{}'", csv_path);
+  if (!run_error && !interrupted && !write_failed) {
+    report_pending(engine.pending_waits(), o.until, diags, err);
+  }
   if (run_error) {
     report(*run_error, diags, err);
     err << fmt::format("hcc: the run stopped at t = {}; the output up to there is in {}\n",

@@ -1,6 +1,8 @@
 // The engine's entry points: Engine's public methods, Impl's constructor, the evaluation
 // context of an instant (ctx) and the run's main loop, alternating point phases and
 // interval phases until the end time (docs/semantics.md).
+#include <algorithm>
+
 #include "runtime/engine_impl.h"
 
 namespace hcc::runtime {
@@ -113,6 +115,26 @@ void Engine::run() {
   }
 }
 const EngineStats& Engine::stats() const { return impl_->stats; }
+
+std::vector<PendingWait> Engine::pending_waits() const {
+  std::vector<PendingWait> out;
+  auto same = [](const lang::SourceRange& a, const lang::SourceRange& b) {
+    return a.file == b.file && a.begin.line == b.begin.line && a.begin.column == b.begin.column;
+  };
+  for (const auto& [when, job] : impl_->timers) {  // a multimap: in time order
+    if (when <= impl_->t || !alive(job.scope)) continue;
+    lang::SourceRange where = job.node ? job.node->range : lang::SourceRange{};
+    for (const Env* e = job.env.get(); e != nullptr; e = e->parent.get()) {
+      if (e->call_sites.empty()) continue;
+      where = e->call_sites.back();
+      break;
+    }
+    bool seen = std::any_of(out.begin(), out.end(),
+                            [&](const PendingWait& p) { return same(p.where, where); });
+    if (!seen) out.push_back({when, where});
+  }
+  return out;
+}
 double Engine::time() const { return impl_->t; }
 
 }  // namespace hcc::runtime

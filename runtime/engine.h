@@ -68,6 +68,14 @@ struct EngineStats {
   long reselections = 0;
 };
 
+/// A `wait` still pending when the run reached its end time: what it would have run, and
+/// when. `where` is the script line behind it: the outermost method call that led to the
+/// wait (a command whose library method waits, e.g. for a BaseDelay), else the wait's body.
+struct PendingWait {
+  double time = 0.0;
+  lang::SourceRange where;
+};
+
 class Engine {
  public:
   Engine(Model& model, const NativeRegistry& natives, EngineOptions options, Recorder& recorder,
@@ -76,6 +84,9 @@ class Engine {
   /// Runs from t = 0 to options.t_end. Throws RunError (with a location when it has one).
   void run();
   const EngineStats& stats() const;
+  /// After a run that reached its end time: the waits still pending (their scopes alive),
+  /// in time order, each script line once (its earliest time).
+  std::vector<PendingWait> pending_waits() const;
   /// The simulation time reached (the failure time after a RunError).
   double time() const;
 
