@@ -78,8 +78,12 @@ ExprId Differentiator::rule(ExprId id) {
   }
 
   // Fixed-arity operators: a derivative that is zero in every operand is zero.
+  // (The operands directly: a vector of children per node cost an allocation each.)
+  const int arity = op_arity(n.op);
   bool all_zero = true;
-  for (ExprId ch : p.children(id)) all_zero = all_zero && d(ch.index) == zero;
+  if (arity >= 1) all_zero = d(n.a) == zero;
+  if (arity >= 2) all_zero = all_zero && d(n.b) == zero;
+  if (arity >= 3) all_zero = all_zero && d(n.c) == zero;
   if (all_zero) return zero;
 
   switch (n.op) {

@@ -4,7 +4,6 @@
 #include <bit>
 #include <cmath>
 #include <stdexcept>
-#include <unordered_set>
 #include <utility>
 
 #include <fmt/format.h>
@@ -117,34 +116,71 @@ int op_arity(Op op) {
   return -1;
 }
 
-std::size_t ExprPool::KeyHash::operator()(const Key& k) const {
-  // FNV-1a over the fields; good enough for an arena of at most a few million nodes.
-  std::uint64_t h = 1469598103934665603ull;
+namespace {
+
+// The index's first size (slots; a power of two).
+constexpr std::size_t kInitialIndexSlots = 64;
+
+// A 32-bit hash of what makes a node itself (for a call: never indexed here).
+std::uint32_t node_hash(const Node& n) {
+  // Multiply-xorshift over the fields, then the murmur3 finaliser, so that nodes differing in
+  // one small integer (an operand index, a slot) spread over the whole range.
+  std::uint64_t h = static_cast<std::uint64_t>(n.op);
   auto mix = [&h](std::uint64_t v) {
-    h ^= v;
-    h *= 1099511628211ull;
+    h = (h ^ v) * 0x9e3779b97f4a7c15ull;
+    h ^= h >> 29;
   };
-  mix(static_cast<std::uint64_t>(k.op));
-  mix(static_cast<std::uint32_t>(k.a));
-  mix(static_cast<std::uint32_t>(k.b));
-  mix(static_cast<std::uint32_t>(k.c));
-  mix(static_cast<std::uint32_t>(k.aux));
-  mix(k.bits);
-  return static_cast<std::size_t>(h);
+  mix(static_cast<std::uint32_t>(n.a) |
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(n.b)) << 32));
+  mix(static_cast<std::uint32_t>(n.c) |
+      (static_cast<std::uint64_t>(static_cast<std::uint32_t>(n.aux)) << 32));
+  mix(std::bit_cast<std::uint64_t>(n.value));
+  h ^= h >> 33;
+  h *= 0xff51afd7ed558ccdull;
+  h ^= h >> 33;
+  h *= 0xc4ceb9fe1a85ec53ull;
+  h ^= h >> 33;
+  return static_cast<std::uint32_t>(h);
 }
 
-ExprPool::ExprPool() {
+bool same_node(const Node& x, const Node& y) {
+  return x.op == y.op && x.a == y.a && x.b == y.b && x.c == y.c && x.aux == y.aux &&
+         std::bit_cast<std::uint64_t>(x.value) == std::bit_cast<std::uint64_t>(y.value);
+}
+
+}  // namespace
+
+ExprPool::ExprPool() : index_(kInitialIndexSlots, 0) {
   zero_ = constant(0.0);
   one_ = constant(1.0);
 }
 
+void ExprPool::grow_index() {
+  std::vector<std::uint64_t> bigger(index_.size() * 2, 0);
+  const std::size_t mask = bigger.size() - 1;
+  for (std::uint64_t slot : index_) {
+    if (slot == 0) continue;
+    std::size_t at = static_cast<std::size_t>(slot >> 32) & mask;
+    while (bigger[at] != 0) at = (at + 1) & mask;
+    bigger[at] = slot;
+  }
+  index_ = std::move(bigger);
+}
+
 ExprId ExprPool::intern(const Node& n) {
-  Key key{n.op, n.a, n.b, n.c, n.aux, std::bit_cast<std::uint64_t>(n.value)};
-  auto it = index_.find(key);
-  if (it != index_.end()) return ExprId{it->second};
-  auto id = static_cast<std::int32_t>(nodes_.size());
+  const std::uint32_t h = node_hash(n);
+  const std::size_t mask = index_.size() - 1;
+  std::size_t at = h & mask;
+  for (; index_[at] != 0; at = (at + 1) & mask) {
+    const std::uint64_t slot = index_[at];
+    if (static_cast<std::uint32_t>(slot >> 32) != h) continue;
+    const auto id = static_cast<std::int32_t>(static_cast<std::uint32_t>(slot) - 1);
+    if (same_node(nodes_[static_cast<std::size_t>(id)], n)) return ExprId{id};
+  }
+  const auto id = static_cast<std::int32_t>(nodes_.size());
   nodes_.push_back(n);
-  index_.emplace(key, id);
+  index_[at] = (static_cast<std::uint64_t>(h) << 32) | (static_cast<std::uint32_t>(id) + 1u);
+  if (++indexed_ * 2 > index_.size()) grow_index();
   return ExprId{id};
 }
 
@@ -488,42 +524,96 @@ std::string ExprPool::to_string(ExprId id) const {
   return text.at(id.index);
 }
 
-std::vector<std::int32_t> topological_order(const ExprPool& pool, std::span<const ExprId> roots) {
-  std::vector<std::int32_t> order;
-  std::unordered_set<std::int32_t> done;
-  // Explicit DFS stack of (node, next child index).
-  std::vector<std::pair<std::int32_t, std::size_t>> stack;
-  std::vector<std::vector<ExprId>> kids;
+namespace {
+
+// Visit marks for traversals of a pool: a stamp per node index, so a traversal costs what it
+// visits (no hash set, no pool-sized array cleared per call; the incidence of each of
+// 100,000 small equations must not cost the pool's size each). Per thread, because a const
+// pool may be read from several threads; a stamp array serves every pool of its thread.
+class VisitMarks {
+ public:
+  // Starts a traversal of a pool of `size` nodes: nothing is marked.
+  void begin(std::size_t size) {
+    if (stamp_.size() < size) stamp_.resize(size, 0);
+    if (++epoch_ == 0) {  // wrapped around: forget every old stamp
+      std::fill(stamp_.begin(), stamp_.end(), 0u);
+      epoch_ = 1;
+    }
+  }
+  // Marks node i; false if it was marked already in this traversal.
+  bool mark(std::int32_t i) {
+    std::uint32_t& s = stamp_[static_cast<std::size_t>(i)];
+    if (s == epoch_) return false;
+    s = epoch_;
+    return true;
+  }
+
+ private:
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t epoch_ = 0;
+};
+
+thread_local VisitMarks visit_marks;
+
+// Operand k of node `n` (index `id`) in the order `ExprPool::children` gives; -1 past the last.
+std::int32_t operand(const ExprPool& pool, std::int32_t id, const Node& n, std::size_t k) {
+  switch (n.op) {
+    case Op::kCall:
+    case Op::kCallGrad: {
+      auto args = pool.call_args(ExprId{id});
+      return k < args.size() ? args[k] : -1;
+    }
+    case Op::kSelect:
+      return k == 0 ? n.c : (k == 1 ? n.a : (k == 2 ? n.b : -1));
+    default:
+      if (k == 0) return n.a;
+      if (k == 1 && n.a >= 0) return n.b;
+      return -1;
+  }
+}
+
+// Calls visit(i) for each node reachable from `roots`, once, operands before users, in the
+// order of an iterative depth-first search (deep chains do not overflow the stack).
+template <class Visit>
+void post_order(const ExprPool& pool, std::span<const ExprId> roots, Visit&& visit) {
   for (ExprId root : roots) {
     if (!root.valid() || static_cast<std::size_t>(root.index) >= pool.size()) {
       throw std::invalid_argument("topological_order: invalid root");
     }
-    if (done.count(root.index) != 0) continue;
+  }
+  visit_marks.begin(pool.size());
+  // Explicit DFS stack of (node, next operand). A node is marked when pushed: in a DAG a
+  // marked node is finished or an ancestor, and an ancestor would be a cycle.
+  std::vector<std::pair<std::int32_t, std::size_t>> stack;
+  for (ExprId root : roots) {
+    if (!visit_marks.mark(root.index)) continue;
     stack.emplace_back(root.index, 0);
-    kids.push_back(pool.children(root));
     while (!stack.empty()) {
       auto& [id, next] = stack.back();
-      const std::vector<ExprId>& ch = kids.back();
-      if (next < ch.size()) {
-        std::int32_t child = ch[next++].index;
-        if (done.count(child) == 0) {
-          stack.emplace_back(child, 0);
-          kids.push_back(pool.children(ExprId{child}));
-        }
+      const Node& n = pool.node(ExprId{id});
+      const std::int32_t child = operand(pool, id, n, next);
+      if (child >= 0) {
+        ++next;
+        if (visit_marks.mark(child)) stack.emplace_back(child, 0);
         continue;
       }
-      // Shared nodes can be pushed twice along different paths before either finishes.
-      if (done.insert(id).second) order.push_back(id);
+      visit(id);
       stack.pop_back();
-      kids.pop_back();
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::int32_t> topological_order(const ExprPool& pool, std::span<const ExprId> roots) {
+  std::vector<std::int32_t> order;
+  post_order(pool, roots, [&order](std::int32_t id) { order.push_back(id); });
   return order;
 }
 
 Incidence incidence(const ExprPool& pool, ExprId root) {
   Incidence inc;
-  for (std::int32_t i : topological_order(pool, std::span<const ExprId>(&root, 1))) {
+  post_order(pool, std::span<const ExprId>(&root, 1), [&](std::int32_t i) {
     const Node& n = pool.node(ExprId{i});
     switch (n.op) {
       case Op::kVar:
@@ -541,7 +631,7 @@ Incidence incidence(const ExprPool& pool, ExprId root) {
       default:
         break;
     }
-  }
+  });
   std::sort(inc.vars.begin(), inc.vars.end());
   std::sort(inc.ders.begin(), inc.ders.end());
   std::sort(inc.params.begin(), inc.params.end());

@@ -210,17 +210,9 @@ class ExprPool {
   ///@}
 
  private:
-  struct Key {
-    Op op;
-    std::int32_t a, b, c, aux;
-    std::uint64_t bits;
-    friend bool operator==(const Key&, const Key&) = default;
-  };
-  struct KeyHash {
-    std::size_t operator()(const Key& k) const;
-  };
-
   ExprId intern(const Node& n);
+  // Grows the hash index to twice its size (load factor above 1/2).
+  void grow_index();
   ExprId intern_call(Op op, int function, int k, std::span<const ExprId> args);
   ExprId fold_unary(Op op, ExprId a);
   ExprId fold_binary(Op op, ExprId a, ExprId b);
@@ -228,7 +220,13 @@ class ExprPool {
 
   std::vector<Node> nodes_;
   std::vector<std::int32_t> args_;
-  std::unordered_map<Key, std::int32_t, KeyHash> index_;
+  // The hash-consing index over the non-call nodes: open addressing with linear probing, at
+  // most half full. A slot holds 0 (empty) or (hash << 32) | (node + 1), so a probe
+  // compares a node only when its 32 hash bits match, and the index costs 8-16 bytes per
+  // node (a node-based std::unordered_map cost about 70 and a cache miss per probe, which
+  // made hash-consing the largest part of setting up a model of 100,000 unknowns).
+  std::vector<std::uint64_t> index_;
+  std::size_t indexed_ = 0;  // nodes in index_
   std::map<std::vector<std::int32_t>, std::int32_t> call_index_;
   std::vector<NativeFunction> functions_;
   std::unordered_map<std::string, int> function_ids_;
