@@ -7,15 +7,12 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <boost/graph/adjacency_list.hpp>
-#include <boost/graph/max_cardinality_matching.hpp>
 #include <boost/graph/strong_components.hpp>
 
 namespace hcc::solver {
 namespace {
 
-using Undirected = boost::adjacency_list<boost::vecS, boost::vecS, boost::undirectedS>;
 using Directed = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
-using Vertex = boost::graph_traits<Undirected>::vertex_descriptor;
 
 std::size_t idx(int i) { return static_cast<std::size_t>(i); }
 
@@ -52,6 +49,105 @@ std::vector<int> members(const std::vector<bool>& mask) {
 
 }  // namespace
 
+std::vector<int> hopcroft_karp(int num_variables, std::span<const std::vector<int>> adjacency,
+                               MatchingStats* stats) {
+  const std::size_t ne = adjacency.size();
+  const std::size_t nv = static_cast<std::size_t>(std::max(num_variables, 0));
+  MatchingStats local_stats;
+  MatchingStats& st = stats != nullptr ? *stats : local_stats;
+  st = MatchingStats{};
+  for (std::size_t e = 0; e < ne; ++e) {
+    for (int v : adjacency[e]) {
+      if (v < 0 || idx(v) >= nv) {
+        throw std::invalid_argument(
+            fmt::format("hopcroft_karp: equation {} mentions unknown {} of {}", e, v, nv));
+      }
+    }
+  }
+  std::vector<int> var_of(ne, -1);  // equation -> unknown
+  std::vector<int> eq_of(nv, -1);   // unknown -> equation
+  // Greedy start: each equation takes its first free unknown. On the systems models make
+  // (mostly triangular) this matches nearly everything, leaving few phases.
+  for (std::size_t e = 0; e < ne; ++e) {
+    for (int v : adjacency[e]) {
+      ++st.edge_visits;
+      if (eq_of[idx(v)] < 0) {
+        eq_of[idx(v)] = static_cast<int>(e);
+        var_of[e] = v;
+        break;
+      }
+    }
+  }
+  constexpr int kUnreached = -1;
+  std::vector<int> layer(ne);
+  std::vector<int> queue;
+  queue.reserve(ne);
+  std::vector<std::size_t> next(ne);  // the next edge the search tries
+  std::vector<std::size_t> stack;     // equations of the path being grown
+  while (true) {
+    // Breadth-first from the free equations, layer by layer along alternating paths, up to
+    // the first layer that reaches a free unknown: the shortest augmenting paths' length.
+    ++st.phases;
+    queue.clear();
+    for (std::size_t e = 0; e < ne; ++e) {
+      layer[e] = var_of[e] < 0 ? 0 : kUnreached;
+      if (var_of[e] < 0) queue.push_back(static_cast<int>(e));
+    }
+    int free_layer = kUnreached;  // the layer whose equations reach a free unknown
+    for (std::size_t head = 0; head < queue.size(); ++head) {
+      const std::size_t e = idx(queue[head]);
+      if (free_layer != kUnreached && layer[e] >= free_layer) break;
+      for (int v : adjacency[e]) {
+        ++st.edge_visits;
+        const int mate = eq_of[idx(v)];
+        if (mate < 0) {
+          if (free_layer == kUnreached) free_layer = layer[e];
+        } else if (layer[idx(mate)] == kUnreached) {
+          layer[idx(mate)] = layer[e] + 1;
+          queue.push_back(mate);
+        }
+      }
+    }
+    if (free_layer == kUnreached) break;  // no augmenting path: the matching is maximum
+    // Depth-first from each free equation along the layers, augmenting along vertex-
+    // disjoint shortest paths. Iterative: a path can be as long as the system.
+    std::fill(next.begin(), next.end(), 0);
+    for (std::size_t root = 0; root < ne; ++root) {
+      if (var_of[root] >= 0 || layer[root] != 0) continue;
+      stack.assign(1, root);
+      while (!stack.empty()) {
+        const std::size_t e = stack.back();
+        const std::vector<int>& adj = adjacency[e];
+        if (next[e] == adj.size()) {
+          layer[e] = kUnreached;  // a dead end for the rest of this phase
+          stack.pop_back();
+          continue;
+        }
+        const int v = adj[next[e]++];
+        ++st.edge_visits;
+        const int mate = eq_of[idx(v)];
+        if (mate < 0) {
+          if (layer[e] != free_layer) continue;  // only shortest paths in this phase
+          // Augment: each equation on the path takes the unknown it went through (the top
+          // one the free unknown), and leaves the phase.
+          int take = v;
+          for (std::size_t k = stack.size(); k-- > 0;) {
+            const std::size_t q = stack[k];
+            const int had = var_of[q];
+            var_of[q] = take;
+            eq_of[idx(take)] = static_cast<int>(q);
+            layer[q] = kUnreached;
+            take = had;
+          }
+          break;
+        }
+        if (layer[e] < free_layer && layer[idx(mate)] == layer[e] + 1) stack.push_back(idx(mate));
+      }
+    }
+  }
+  return var_of;
+}
+
 StructureResult analyze_structure(int num_variables, std::span<const std::vector<int>> incidence) {
   const std::size_t ne = incidence.size();
   const std::size_t nv = static_cast<std::size_t>(num_variables);
@@ -71,24 +167,12 @@ StructureResult analyze_structure(int num_variables, std::span<const std::vector
     eq_adj[e] = std::move(vars);
   }
 
-  // Maximum matching. Vertices 0..ne-1 are equations, ne..ne+nv-1 unknowns.
-  Undirected g(ne + nv);
-  for (std::size_t e = 0; e < ne; ++e) {
-    for (int v : eq_adj[e]) boost::add_edge(e, ne + idx(v), g);
-  }
-  std::vector<Vertex> mate(ne + nv);
-  boost::edmonds_maximum_cardinality_matching(g, mate.data());
-  const Vertex none = boost::graph_traits<Undirected>::null_vertex();
-
   StructureResult r;
-  r.variable_of_equation.assign(ne, -1);
+  r.variable_of_equation = hopcroft_karp(num_variables, eq_adj);
   r.equation_of_variable.assign(nv, -1);
   for (std::size_t e = 0; e < ne; ++e) {
-    if (mate[e] != none) {
-      auto v = static_cast<int>(mate[e] - ne);
-      r.variable_of_equation[e] = v;
-      r.equation_of_variable[idx(v)] = static_cast<int>(e);
-    }
+    const int v = r.variable_of_equation[e];
+    if (v >= 0) r.equation_of_variable[idx(v)] = static_cast<int>(e);
   }
 
   // Dulmage-Mendelsohn coarse parts.

@@ -2,15 +2,17 @@
 //
 // Design: the analysis sees only the bipartite incidence graph (which unknowns each equation
 // mentions), never the expressions, so it is cheap and can run once per mode. A maximum
-// matching comes from Boost's `edmonds_maximum_cardinality_matching`: it is a general-graph
-// algorithm, but on the small-to-medium graphs a mode has (thousands of vertices) its
-// near-linear behaviour is plenty, and it saves maintaining our own Hopcroft-Karp. The
-// matched part is ordered by `boost::strong_components` on the equation dependency graph
-// into blocks (block lower triangular order). The parts a matching cannot close are
-// reported Dulmage-Mendelsohn style: the over-determined part is the unmatched equations plus
-// everything reachable from them by alternating paths, the under-determined part likewise
-// from the unmatched unknowns. Both are unique (independent of which maximum matching was
-// found), so messages naming them are stable.
+// matching comes from Hopcroft-Karp (`hopcroft_karp`, O(E sqrt(V)), iterative so that the
+// long augmenting paths of a chain of 100,000 unknowns do not overflow the stack) after a
+// greedy start. Boost's `edmonds_maximum_cardinality_matching`, used before, is a
+// general-graph algorithm (blossoms), needless on a bipartite graph, and wanted its own
+// linked adjacency list built per call. The matched part is ordered by
+// `boost::strong_components` on the equation dependency graph into blocks (block lower
+// triangular order). The parts a matching cannot close are reported Dulmage-Mendelsohn
+// style: the over-determined part is the unmatched equations plus everything reachable from
+// them by alternating paths, the under-determined part likewise from the unmatched unknowns.
+// Both are unique (independent of which maximum matching was found), so messages naming them
+// are stable.
 #pragma once
 
 #include <span>
@@ -50,6 +52,19 @@ struct StructureResult {
   /// Human-readable summary with indices (callers with names should build their own).
   std::string describe() const;
 };
+
+/// Work counters of one `hopcroft_karp` call (for tests of its cost, not of its result).
+struct MatchingStats {
+  std::size_t phases = 0;       ///< breadth-first phases (at most about 2 sqrt(V) + 1)
+  std::size_t edge_visits = 0;  ///< edges looked at, greedy start and phases together
+};
+
+/// A maximum matching of the bipartite graph of equations (0 .. adjacency.size()-1) and
+/// unknowns (0 .. num_variables-1), equation e adjacent to the unknowns in `adjacency[e]`
+/// (duplicates allowed): the unknown matched to each equation, or -1. Deterministic: the same
+/// graph gives the same matching. Throws std::invalid_argument on an out-of-range unknown.
+std::vector<int> hopcroft_karp(int num_variables, std::span<const std::vector<int>> adjacency,
+                               MatchingStats* stats = nullptr);
 
 /// Analyses `incidence[e]` = the unknowns (0 .. num_variables-1) equation e mentions.
 /// Duplicate entries are allowed. Throws std::invalid_argument on an out-of-range unknown.
