@@ -199,21 +199,26 @@ void Engine::Impl::solve_reals() {
           // at this instant, then written for by an equation (`v = -e * prev(v)`), then
           // the others in the order the equations mention them.
           size_t surplus = sr.overdetermined_equations.size() - sr.overdetermined_variables.size();
+          // (Sets beside the lists: at t = 0 every state's initial value is surplus here,
+          // and a linear search per slot made this quadratic in the model's size.)
           std::vector<int> fresh, lhs, other;
+          std::set<int> in_fresh, in_lhs, in_other;
           for (int k : sr.overdetermined_equations) {
             int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
             for (int sl : mentions[static_cast<size_t>(k)]) {
               if (!fixed_candidates.count(sl) || unknown.count(sl)) continue;
               auto& bucket = sl >= first_fresh ? fresh : (sl == l ? lhs : other);
-              if (std::find(bucket.begin(), bucket.end(), sl) == bucket.end()) bucket.push_back(sl);
+              auto& seen = sl >= first_fresh ? in_fresh : (sl == l ? in_lhs : in_other);
+              if (seen.insert(sl).second) bucket.push_back(sl);
             }
           }
           std::vector<int> order = fresh;
+          std::set<int> in_order(fresh.begin(), fresh.end());
           for (int v : lhs) {
-            if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+            if (in_order.insert(v).second) order.push_back(v);
           }
           for (int v : other) {
-            if (std::find(order.begin(), order.end(), v) == order.end()) order.push_back(v);
+            if (in_order.insert(v).second) order.push_back(v);
           }
           if (!order.empty() && surplus > 0) {
             for (size_t i = 0; i < order.size() && i < surplus; ++i) unknown.insert(order[i]);

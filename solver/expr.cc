@@ -120,6 +120,9 @@ namespace {
 
 // The index's first size (slots; a power of two).
 constexpr std::size_t kInitialIndexSlots = 64;
+// Leaf tables by slot cover slots below this plus four times the pool's size: a table costs
+// no more than the pool itself, however large a slot a caller asks for.
+constexpr std::size_t kLeafTableSlack = 1024;
 
 // A 32-bit hash of what makes a node itself (for a call: never indexed here).
 std::uint32_t node_hash(const Node& n) {
@@ -205,9 +208,21 @@ static Node slot_node(Op op, int slot) {
   return n;
 }
 
-ExprId ExprPool::var(int slot) { return intern(slot_node(Op::kVar, slot)); }
-ExprId ExprPool::der(int slot) { return intern(slot_node(Op::kDer, slot)); }
-ExprId ExprPool::param(int slot) { return intern(slot_node(Op::kParam, slot)); }
+ExprId ExprPool::leaf(Op op, int slot, std::vector<std::int32_t>& ids) {
+  const auto s = static_cast<std::size_t>(slot);
+  if (slot >= 0 && s < ids.size() && ids[s] >= 0) return ExprId{ids[s]};
+  const ExprId id = intern(slot_node(op, slot));
+  // The table grows with the pool, never far beyond it (a stray huge slot is just interned).
+  if (s < kLeafTableSlack + 4 * nodes_.size()) {
+    if (ids.size() <= s) ids.resize(s + 1, -1);
+    ids[s] = id.index;
+  }
+  return id;
+}
+
+ExprId ExprPool::var(int slot) { return leaf(Op::kVar, slot, var_ids_); }
+ExprId ExprPool::der(int slot) { return leaf(Op::kDer, slot, der_ids_); }
+ExprId ExprPool::param(int slot) { return leaf(Op::kParam, slot, param_ids_); }
 ExprId ExprPool::time() {
   Node n;
   n.op = Op::kTime;

@@ -213,6 +213,8 @@ class ExprPool {
   ExprId intern(const Node& n);
   // Grows the hash index to twice its size (load factor above 1/2).
   void grow_index();
+  // Var, Der and Param leaves through a table by slot (`ids`: node per slot, -1 unknown).
+  ExprId leaf(Op op, int slot, std::vector<std::int32_t>& ids);
   ExprId intern_call(Op op, int function, int k, std::span<const ExprId> args);
   ExprId fold_unary(Op op, ExprId a);
   ExprId fold_binary(Op op, ExprId a, ExprId b);
@@ -227,6 +229,9 @@ class ExprPool {
   // made hash-consing the largest part of setting up a model of 100,000 unknowns).
   std::vector<std::uint64_t> index_;
   std::size_t indexed_ = 0;  // nodes in index_
+  // The leaves by slot: lowering reads a slot's leaf at every mention, and an array avoids a
+  // probe of the (large, cache-cold) index for each.
+  std::vector<std::int32_t> var_ids_, der_ids_, param_ids_;
   std::map<std::vector<std::int32_t>, std::int32_t> call_index_;
   std::vector<NativeFunction> functions_;
   std::unordered_map<std::string, int> function_ids_;
