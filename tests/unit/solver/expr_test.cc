@@ -1,6 +1,11 @@
 #include "solver/expr.h"
 
 #include <cmath>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -110,6 +115,52 @@ TEST(ExprPoolTest, DeepChainsDoNotRecurse) {
   double expected = 0.0;
   for (int i = 0; i < 200000; ++i) expected += (1.0 + i % 7) * 0.5;
   EXPECT_NEAR(evaluate(p, sum, EvalPoint{y}), expected, 1e-9 * expected);
+}
+
+TEST(ExprPoolTest, HashConsingAgreesWithAnOrderedMapAcrossIndexGrowth) {
+  // Hundreds of thousands of random nodes (the index grows many times): a node is new
+  // exactly when an independent std::map of (op, operands, aux, value) has not seen it.
+  ExprPool p;
+  std::mt19937 rng(99);
+  std::uniform_int_distribution<int> slot(0, 3000);
+  std::map<std::tuple<int, int, int>, ExprId> products;  // (var a, var b) -> a * b
+  std::vector<ExprId> made;
+  for (int k = 0; k < 300000; ++k) {
+    int a = slot(rng), b = slot(rng);
+    if (a == b) continue;
+    ExprId e = p.mul(p.var(a), p.var(b));
+    auto key = std::make_tuple(std::min(a, b), std::max(a, b), 0);
+    auto [it, fresh] = products.emplace(key, e);
+    if (!fresh) {
+      ASSERT_EQ(it->second, e) << "x" << a << " * x" << b << " not shared";
+    }
+  }
+  // Every distinct product and its two leaves, plus the pool's own 0 and 1.
+  std::set<int> leaves;
+  for (const auto& [key, e] : products) {
+    leaves.insert(std::get<0>(key));
+    leaves.insert(std::get<1>(key));
+  }
+  EXPECT_EQ(p.size(), products.size() + leaves.size() + 2);
+  for (const auto& [key, e] : products) {
+    EXPECT_EQ(p.mul(p.var(std::get<1>(key)), p.var(std::get<0>(key))), e);
+  }
+}
+
+TEST(ExprPoolTest, ConstantsAreSharedByTheirBitsAndLeavesBySlot) {
+  ExprPool p;
+  EXPECT_EQ(p.constant(0.0), p.zero());
+  EXPECT_NE(p.constant(-0.0), p.zero());  // -0 is its own constant (1/-0 = -inf)
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(p.constant(nan), p.constant(nan));
+  EXPECT_EQ(p.var(7), p.var(7));
+  EXPECT_NE(p.var(7), p.der(7));
+  EXPECT_NE(p.var(7), p.param(7));
+  // A slot far beyond the pool's size is interned as usual (no table of that size).
+  const int far = 2000000000;
+  EXPECT_EQ(p.var(far), p.var(far));
+  EXPECT_EQ(p.node(p.var(far)).aux, far);
+  EXPECT_THROW(p.var(-1), std::invalid_argument);
 }
 
 }  // namespace
