@@ -26,11 +26,11 @@ ExprId time_derivative(ExprPool& pool, ExprId e, const std::function<ExprId(Slot
 }
 
 ExprId Differentiator::operator()(ExprId e) {
-  if (auto it = memo_.find(e.index); it != memo_.end()) return it->second;
+  if (const std::int32_t* done = memo_.find(e.index)) return ExprId{*done};
   for (std::int32_t i : topological_order(pool_, std::span<const ExprId>(&e, 1))) {
-    if (memo_.count(i) == 0) memo_.emplace(i, rule(ExprId{i}));
+    if (!memo_.contains(i)) memo_.emplace(i, rule(ExprId{i}).index);
   }
-  return memo_.at(e.index);
+  return ExprId{memo_.at(e.index)};
 }
 
 // The derivative of node `id`, its operands' derivatives being in the memo already.

@@ -12,9 +12,8 @@
 
 #include <cstdint>
 #include <functional>
-#include <unordered_map>
-
 #include "solver/expr.h"
+#include "solver/id_map.h"
 
 namespace hcc::solver {
 
@@ -43,11 +42,11 @@ class Differentiator {
 
  private:
   ExprId rule(ExprId id);
-  ExprId d(std::int32_t node) const { return memo_.at(node); }
+  ExprId d(std::int32_t node) const { return ExprId{memo_.at(node)}; }
 
   ExprPool& pool_;
   Slot wrt_;
-  std::unordered_map<std::int32_t, ExprId> memo_;
+  IdMap memo_;  // node -> the node of its derivative
 };
 
 /// Convenience: d e / d wrt.

@@ -1,7 +1,8 @@
 #include "solver/switches.h"
 
 #include <cmath>
-#include <unordered_map>
+
+#include "solver/id_map.h"
 
 namespace hcc::solver {
 
@@ -31,10 +32,10 @@ class Freezer {
   ExprId map(ExprId e) {
     auto order = topological_order(pool_, std::span<const ExprId>(&e, 1));
     for (std::int32_t k : order) {
-      if (done_.count(k)) continue;
-      done_[k] = rebuild(ExprId{k});
+      if (done_.contains(k)) continue;
+      done_.emplace(k, rebuild(ExprId{k}).index);
     }
-    return done_.at(e.index);
+    return ExprId{done_.at(e.index)};
   }
 
   std::vector<ExprId> switches;
@@ -74,7 +75,7 @@ class Freezer {
     }
     return g;
   }
-  ExprId mapped(std::int32_t k) const { return done_.at(k); }
+  ExprId mapped(std::int32_t k) const { return ExprId{done_.at(k)}; }
 
   ExprId rebuild(ExprId id) {
     const Node n = pool_.node(id);  // a copy: building nodes below may move the pool's array
@@ -229,7 +230,7 @@ class Freezer {
   ExprPool& pool_;
   const SwitchPoint& at_;
   std::span<const double> rates_;  // how each variable slot moves (rate_of_var, else yp)
-  std::unordered_map<std::int32_t, ExprId> done_;
+  IdMap done_;                     // node -> its rebuilt node
 };
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "solver/derivative.h"
+#include "solver/id_map.h"
 #include "solver/ops.h"
 
 namespace hcc::solver {
@@ -14,8 +15,8 @@ namespace hcc::solver {
 Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
   Tape tape;
   std::vector<std::int32_t> order = topological_order(pool, outputs);
-  std::unordered_map<std::int32_t, std::int32_t> reg;  // node -> register
-  std::unordered_map<int, std::int32_t> native;        // pool function id -> tape native
+  IdMap reg;                                     // node -> register
+  std::unordered_map<int, std::int32_t> native;  // pool function id -> tape native
   std::size_t max_arity = 0;
   reg.reserve(order.size());
   tape.regs_.reserve(order.size());
