@@ -224,9 +224,9 @@ class ExprPool {
   std::vector<std::int32_t> args_;
   // The hash-consing index over the non-call nodes: open addressing with linear probing, at
   // most half full. A slot holds 0 (empty) or (hash << 32) | (node + 1), so a probe
-  // compares a node only when its 32 hash bits match, and the index costs 8-16 bytes per
-  // node (a node-based std::unordered_map cost about 70 and a cache miss per probe, which
-  // made hash-consing the largest part of setting up a model of 100,000 unknowns).
+  // compares a node only when its 32 hash bits match, and the index costs 16-32 bytes per
+  // node (a node-based std::unordered_map cost about 70 and an allocation per node; its
+  // look-ups were the largest part of setting up a model of 100,000 unknowns).
   std::vector<std::uint64_t> index_;
   std::size_t indexed_ = 0;  // nodes in index_
   // The leaves by slot: lowering reads a slot's leaf at every mention, and an array avoids a
