@@ -62,8 +62,7 @@ class IdMap {
   static std::size_t position(std::int32_t key, std::size_t mask) {
     // Fibonacci hashing: consecutive node indices spread over the table.
     const std::uint64_t k = static_cast<std::uint32_t>(key);
-    return static_cast<std::size_t>((k * 0x9e3779b97f4a7c15ull) >> 20) &
-           mask;
+    return static_cast<std::size_t>((k * 0x9e3779b97f4a7c15ull) >> 20) & mask;
   }
   void grow() {
     std::vector<std::pair<std::int32_t, std::int32_t>> old(
