@@ -26,11 +26,11 @@ ExprId time_derivative(ExprPool& pool, ExprId e, const std::function<ExprId(Slot
 }
 
 ExprId Differentiator::operator()(ExprId e) {
-  if (auto it = memo_.find(e.index); it != memo_.end()) return it->second;
+  if (const std::int32_t* done = memo_.find(e.index)) return ExprId{*done};
   for (std::int32_t i : topological_order(pool_, std::span<const ExprId>(&e, 1))) {
-    if (memo_.count(i) == 0) memo_.emplace(i, rule(ExprId{i}));
+    if (!memo_.contains(i)) memo_.emplace(i, rule(ExprId{i}).index);
   }
-  return memo_.at(e.index);
+  return ExprId{memo_.at(e.index)};
 }
 
 // The derivative of node `id`, its operands' derivatives being in the memo already.
@@ -78,8 +78,12 @@ ExprId Differentiator::rule(ExprId id) {
   }
 
   // Fixed-arity operators: a derivative that is zero in every operand is zero.
+  // (The operands directly: a vector of children per node cost an allocation each.)
+  const int arity = op_arity(n.op);
   bool all_zero = true;
-  for (ExprId ch : p.children(id)) all_zero = all_zero && d(ch.index) == zero;
+  if (arity >= 1) all_zero = d(n.a) == zero;
+  if (arity >= 2) all_zero = all_zero && d(n.b) == zero;
+  if (arity >= 3) all_zero = all_zero && d(n.c) == zero;
   if (all_zero) return zero;
 
   switch (n.op) {
