@@ -148,8 +148,10 @@ constexpr double kConstraintTolerance = 1e-9;
 constexpr double kConstraintRtolFactor = 10.0;
 // A reduced mode checks whether its states should be chosen afresh every this many of
 // IDA's current steps (docs/index_reduction.md): the conditioning of a choice changes with
-// the solution, which moves little in a few steps, and a check costs a small QR.
-constexpr double kReselectCheckSteps = 8.0;
+// the solution, which moves little in a few steps, and a check costs a small QR. With the
+// error test over the states only the steps are longer, and 8 let the pendulum at rtol
+// 1e-6 swing onto a singular choice between two checks.
+constexpr double kReselectCheckSteps = 4.0;
 // The runtime re-selects when the current choice's growth factor exceeds this multiple of
 // a fresh choice's (solver::kReselectGrowth is 4): a pendulum with growth near 4 (|x| =
 // |y| / 4 with x'' the dummy) lost energy visibly (1e-5 J/kg in 5 ms at rtol 1e-9) before

@@ -546,6 +546,9 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       double check = mode.reduction ? reduced_check_time(mode, tout) : tout;
       bool check_only = check < tout;
       auto r = ida.advance(check_only ? check : tout);
+      // A reduced mode leaves its algebraic unknowns out of IDA's error test
+      // (reduce_mode): their interpolated values are made consistent here.
+      if (mode.reduction) ida.project();
       copy_back();
       t = ida.t();
       if (r.outcome == solver::StepOutcome::kRoot) {

@@ -318,6 +318,9 @@ void Engine::Impl::reduce_mode(Mode& mode, const ModeParts& parts,
   mode.input_roots = roots;
   mode.io.rtol = opt.rtol;
   mode.io.atol = {opt.atol};
+  // The error test over the chosen states only; the interval runner projects each returned
+  // point onto the equations (docs/index_reduction.md, "Error control and the output values").
+  mode.io.suppress_algebraic = true;
   mode.reduction = std::move(red);
   try {
     std::vector<double> values = reduced_values(mode);

@@ -15,6 +15,7 @@
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
+#include <Eigen/Dense>
 
 #include "solver/domain_error.h"
 #include "solver/fast_vector.h"
@@ -406,6 +407,69 @@ IdaStats IntervalSolver::stats() const {
           "IDAGetNumNonlinSolvConvFails");
   if (m.num_roots > 0) m.check(IDAGetNumGEvals(m.mem, &s.root_evals), "IDAGetNumGEvals");
   return s;
+}
+
+bool IntervalSolver::project() {
+  Impl& m = *impl_;
+  if (m.mem == nullptr || m.n == 0 || m.n > kMaxProjectionSize) return false;
+  const auto n = static_cast<Eigen::Index>(m.n);
+  double* y = data(m.yy);
+  double* yp = data(m.yp);
+  const std::vector<double> y0(y, y + m.n), yp0(yp, yp + m.n);
+  std::vector<double> r(m.n), j0(m.jacobian.nnz()), j1(m.jacobian.nnz());
+  auto rows = m.jacobian.entry_rows();
+  auto cols = m.jacobian.entry_cols();
+  auto residual_norm = [&] {
+    m.residual.evaluate(y, yp, m.params.data(), m.t, r.data());
+    double worst = 0.0;
+    for (double v : r) worst = std::isfinite(v) ? std::max(worst, std::abs(v)) : INFINITY;
+    return worst;
+  };
+  auto restore = [&] {
+    std::copy(y0.begin(), y0.end(), y);
+    std::copy(yp0.begin(), yp0.end(), yp);
+  };
+  try {
+    const double start = residual_norm();
+    double now = start;
+    Eigen::MatrixXd a(n, n);
+    Eigen::VectorXd rhs(n);
+    for (int it = 0; it < kProjectionIterations && now > 0.0; ++it) {
+      // Column j: dF/dy_j for an algebraic unknown, dF/dy'_j for a differential one (the
+      // tape gives dF/dy + cj dF/dy': cj = 0 and cj = 1).
+      m.jacobian.evaluate(y, yp, m.params.data(), m.t, 0.0, j0.data());
+      m.jacobian.evaluate(y, yp, m.params.data(), m.t, 1.0, j1.data());
+      a.setZero();
+      for (std::size_t k = 0; k < j0.size(); ++k) {
+        auto c = static_cast<std::size_t>(cols[k]);
+        a(rows[k], cols[k]) = m.differential[c] ? j1[k] - j0[k] : j0[k];
+      }
+      for (Eigen::Index i = 0; i < n; ++i) rhs(i) = r[static_cast<std::size_t>(i)];
+      Eigen::PartialPivLU<Eigen::MatrixXd> lu(a);
+      Eigen::VectorXd delta = lu.solve(rhs);
+      if (!delta.allFinite()) break;
+      for (std::size_t i = 0; i < m.n; ++i) {
+        (m.differential[i] ? yp[i] : y[i]) -= delta(static_cast<Eigen::Index>(i));
+      }
+      double next = residual_norm();
+      if (!(next < now)) {
+        // No progress (at the rounding level already, or a step too far): the previous values.
+        for (std::size_t i = 0; i < m.n; ++i) {
+          (m.differential[i] ? yp[i] : y[i]) += delta(static_cast<Eigen::Index>(i));
+        }
+        break;
+      }
+      now = next;
+    }
+    if (!(now < start)) {
+      restore();
+      return false;
+    }
+    return true;
+  } catch (const DomainError&) {
+    restore();  // a native off its domain near the point: keep IDA's values
+    return false;
+  }
 }
 
 std::vector<double> IntervalSolver::weighted_local_errors() const {

@@ -107,6 +107,13 @@ struct IdaStats {
   long root_evals = 0;
 };
 
+/// `IntervalSolver::project` solves a dense n x n system per iteration: beyond this size it
+/// declines (the reduced systems of mechanisms are far smaller).
+inline constexpr std::size_t kMaxProjectionSize = 400;
+/// Newton iterations of `IntervalSolver::project`: it starts a local error away from the
+/// solution and converges quadratically, so two or three are enough.
+inline constexpr int kProjectionIterations = 4;
+
 /// Which initial values `calc_ic` may change.
 enum class CalcIcMode {
   kAlgebraicAndDerivatives,  ///< given differential y, compute algebraic y and all y'
@@ -164,6 +171,16 @@ class IntervalSolver {
   IdaStats stats() const;
   /// The step size IDA will try next (IDAGetCurrentStep); 0 before `init`.
   double current_step() const;
+  /// Makes the current (y, y') (after `advance`: interpolated at tout, a root or the stop
+  /// time) satisfy F = 0 again by Newton with the exact Jacobian, changing only the values
+  /// of the algebraic unknowns and the derivatives of the differential ones (IDACalcIC's
+  /// partition), so the states keep IDA's values. For a system run with
+  /// `suppress_algebraic`, whose algebraic unknowns IDA's polynomial does not keep accurate
+  /// between steps. IDA's own history is not touched. Returns false, leaving (y, y') as they
+  /// were, when the system has more than kMaxProjectionSize unknowns (not supported yet:
+  /// a sparse projection) or Newton does not reduce the residual.
+  bool project();
+
   /// |local error estimate| x error weight per unknown after the last step (or failure):
   /// above 1 means IDA cannot meet the tolerances there. Empty before the first step.
   std::vector<double> weighted_local_errors() const;

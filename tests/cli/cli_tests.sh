@@ -492,6 +492,47 @@ M
   [ "$(head -1 p.csv)" = "time,p.x,p.x',p.y,p.y',p.lambda" ] || fail "header: $(head -1 p.csv)"
 }
 
+# A reduced mode at a tight tolerance (rtol 1e-10, where IDA's Newton used to stall on the
+# index-3 pendulum: thousands of convergence failures, steps of 1e-6 s) takes no more IDA
+# steps than 1.2x the same pendulum hand-reduced to index 1, agrees with it to 5e-7 at every
+# row (both have a global error of about 1e-7 at rtol 1e-10 over 4 s, the swing from 2.5 rad
+# being sensitive near the top) and keeps the rod to 1e-9 (docs/index_reduction.md).
+case_reduced_tight_tolerance() {
+  cat >pr.hcc <<'M'
+class Pendulum(L = 1, g = 9.81, theta0 = 2.5) {
+  var x = L * sin(theta0), y = -L * cos(theta0), lambda;
+  always { x'' = -lambda * x, y'' = -lambda * y - g, x^2 + y^2 = L^2 }
+}
+Pendulum p;
+M
+  cat >ph.hcc <<'M'
+class Pendulum(L = 1, g = 9.81, theta0 = 2.5) {
+  var x = L * sin(theta0), y = -L * cos(theta0), u = 0, v = 0, lambda;
+  always { x' = u, y' = v, u' = -lambda * x, v' = -lambda * y - g,
+           u^2 + v^2 - lambda * (x^2 + y^2) - g * y = 0 }
+}
+Pendulum p;
+M
+  for tol in "1e-10 1e-12" "1e-11 1e-13"; do
+    set -- $tol
+    run 0 run ph.hcc --until 4 --rtol "$1" --atol "$2" --out ph.csv --stats
+    local hand
+    hand=$(sed -n 's/.* \([0-9]*\) IDA steps.*/\1/p' err.txt)
+    run 0 run pr.hcc --until 4 --rtol "$1" --atol "$2" --out pr.csv --stats
+    local reduced
+    reduced=$(sed -n 's/.* \([0-9]*\) IDA steps.*/\1/p' err.txt)
+    [ -n "$hand" ] && [ -n "$reduced" ] || fail "no step counts in --stats"
+    [ $((reduced * 10)) -le $((hand * 12)) ] ||
+      fail "rtol $1: the reduced pendulum took $reduced IDA steps, the hand-reduced one $hand"
+    # time,p.x,p.x',p.y,p.y',p.lambda against time,p.x,p.y,p.u,p.v,p.lambda
+    local bad
+    bad=$(paste -d, pr.csv ph.csv | awk -F, 'NR > 1 { d = $2 - $8; e = $4 - $9; r = $2 * $2 + $4 * $4 - 1;
+      if (d < 0) d = -d; if (e < 0) e = -e; if (r < 0) r = -r;
+      if ($1 != $7 || d > 5e-7 || e > 5e-7 || r > 1e-9) { print NR ": " $0; exit } }')
+    [ -z "$bad" ] || fail "rtol $1: reduced and hand-reduced pendulums differ, or the rod is off: row $bad"
+  done
+}
+
 if ! declare -F "case_$CASE" >/dev/null; then
   echo "unknown case '$CASE'"
   exit 2
