@@ -157,6 +157,10 @@ constexpr double kReselectCheckSteps = 4.0;
 // |y| / 4 with x'' the dummy) lost energy visibly (1e-5 J/kg in 5 ms at rtol 1e-9) before
 // the switch; 2 switches at |x| = |y| / 2, which costs no more restarts.
 constexpr double kRuntimeReselectGrowth = 2.0;
+// A reduced mode keeps the compiled systems of at most this many selections besides the
+// current one (the oldest goes first): a mechanism meets a few choices of states again and
+// again, and each costs its tapes' memory.
+constexpr size_t kMaxCompiledSelections = 8;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -222,6 +226,18 @@ struct Engine::Impl {
     std::unique_ptr<solver::IndexReduction> reduction;
     solver::DummySelection selection;
     solver::ReducedDae reduced;
+    // The selection `reduced` and `ida` were built for, and the systems of the selections
+    // used before (a pendulum alternates between two): a re-selection back to one of them
+    // takes its compiled solver instead of compiling the tapes again (build_reduced).
+    struct CompiledSelection {
+      solver::DummySelection selection;
+      solver::ReducedDae reduced;
+      std::vector<solver::ExprId> residuals;
+      std::vector<solver::ExprId> switch_roots;
+      std::unique_ptr<solver::IntervalSolver> ida;
+    };
+    solver::DummySelection built;
+    std::vector<CompiledSelection> compiled;
     size_t inputs = 0;
     std::vector<solver::ExprId> input_roots;  // every root function, over the input slots
     solver::IdaOptions io;

@@ -547,8 +547,10 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       bool check_only = check < tout;
       auto r = ida.advance(check_only ? check : tout);
       // A reduced mode leaves its algebraic unknowns out of IDA's error test
-      // (reduce_mode): their interpolated values are made consistent here.
-      if (mode.reduction) ida.project();
+      // (reduce_mode): their interpolated values are made consistent where the model sees
+      // them (a row, a root, the stop, the end of the interval), not at a mere check.
+      bool seen = !check_only || r.outcome != solver::StepOutcome::kReachedTout;
+      if (mode.reduction && seen) ida.project();
       copy_back();
       t = ida.t();
       if (r.outcome == solver::StepOutcome::kRoot) {
@@ -595,6 +597,10 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       // A reduced mode whose states are poorly conditioned here restarts (no instant) with
       // states chosen afresh (mode_for).
       if (mode.reduction && reselect_if_due(mode, true)) {
+        if (!seen) {
+          ida.project();  // the next interval starts from these values
+          copy_back();
+        }
         switched = true;
         break;
       }

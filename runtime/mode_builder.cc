@@ -361,16 +361,34 @@ void Engine::Impl::reduce_mode(Mode& mode, const ModeParts& parts,
 
 void Engine::Impl::build_reduced(Mode& mode) {
   auto& pool = *mode.pool;
-  mode.reduced = mode.reduction->build(mode.selection);
-  auto& sys = mode.reduced.system;
-  sys.roots.clear();
-  for (auto g : mode.input_roots) sys.roots.push_back(mode.reduced.rewrite(pool, g));
-  mode.switch_roots.assign(sys.roots.end() - static_cast<std::ptrdiff_t>(mode.switches),
-                           sys.roots.end());
-  mode.residuals = sys.residuals;
+  if (mode.ida) {
+    // Keep the system of the selection left, for a re-selection back to it.
+    if (mode.compiled.size() >= kMaxCompiledSelections) mode.compiled.erase(mode.compiled.begin());
+    mode.compiled.push_back({mode.built, std::move(mode.reduced), mode.residuals, mode.switch_roots,
+                             std::move(mode.ida)});
+  }
+  auto hit =
+      std::find_if(mode.compiled.begin(), mode.compiled.end(),
+                   [&](const Mode::CompiledSelection& c) { return c.selection == mode.selection; });
+  if (hit != mode.compiled.end()) {
+    mode.reduced = std::move(hit->reduced);
+    mode.residuals = std::move(hit->residuals);
+    mode.switch_roots = std::move(hit->switch_roots);
+    mode.ida = std::move(hit->ida);
+    mode.compiled.erase(hit);
+  } else {
+    mode.reduced = mode.reduction->build(mode.selection);
+    auto& sys = mode.reduced.system;
+    sys.roots.clear();
+    for (auto g : mode.input_roots) sys.roots.push_back(mode.reduced.rewrite(pool, g));
+    mode.switch_roots.assign(sys.roots.end() - static_cast<std::ptrdiff_t>(mode.switches),
+                             sys.roots.end());
+    mode.residuals = sys.residuals;
+    mode.ida = std::make_unique<solver::IntervalSolver>(pool, sys, mode.io, mode.params.size());
+  }
+  mode.built = mode.selection;
   mode.unknowns.resize(mode.inputs);
   mode.unknowns.resize(mode.reduced.size(), kReducedSlot);
-  mode.ida = std::make_unique<solver::IntervalSolver>(pool, sys, mode.io, mode.params.size());
 }
 
 std::vector<double> Engine::Impl::reduced_values(const Mode& mode) {
@@ -431,11 +449,11 @@ bool Engine::Impl::reselect_if_due(Mode& mode, bool at_step) {
     p[k] = model.vars[static_cast<size_t>(mode.params[k])].value;
   std::vector<double> values = at_step ? mode.values : reduced_values(mode);
   const auto& red = *mode.reduction;
-  double now = red.quality(mode.selection, values, p, t).growth;
+  double now = red.growth(mode.selection, values, p, t);
   if (!(now > kRuntimeReselectGrowth)) return false;
   solver::DummySelection fresh = red.select(values, p, t);
   if (fresh == mode.selection) return false;
-  if (!(now > kRuntimeReselectGrowth * std::max(1.0, red.quality(fresh, values, p, t).growth)))
+  if (!(now > kRuntimeReselectGrowth * std::max(1.0, red.growth(fresh, values, p, t))))
     return false;
   if (at_step) return true;  // the restart selects (mode_for), at the same values
   mode.selection = fresh;

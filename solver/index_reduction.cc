@@ -284,6 +284,18 @@ DummySelection IndexReduction::select(std::span<const double> values,
 SelectionQuality IndexReduction::quality(const DummySelection& selection,
                                          std::span<const double> values,
                                          std::span<const double> params, double t) const {
+  return measure(selection, values, params, t, true);
+}
+
+double IndexReduction::growth(const DummySelection& selection, std::span<const double> values,
+                              std::span<const double> params, double t) const {
+  return measure(selection, values, params, t, false).growth;
+}
+
+SelectionQuality IndexReduction::measure(const DummySelection& selection,
+                                         std::span<const double> values,
+                                         std::span<const double> params, double t,
+                                         bool with_condition) const {
   if (selection.levels.size() != levels_.size()) {
     throw std::invalid_argument("index reduction: selection does not match the reduction");
   }
@@ -301,15 +313,19 @@ SelectionQuality IndexReduction::quality(const DummySelection& selection,
     std::vector<double> mh = jacobian(lv, chosen, values, params, t);
     Eigen::Map<const Matrix> hm(h.data(), m, static_cast<Eigen::Index>(cols.size()));
     Eigen::Map<const Matrix> mm(mh.data(), m, static_cast<Eigen::Index>(chosen.size()));
-    Eigen::JacobiSVD<Matrix> svd(mm);
-    const auto& sv = svd.singularValues();
-    double smin = sv.size() ? sv(sv.size() - 1) : 0.0;
     Eigen::FullPivLU<Matrix> lu(mm);
-    if (smin <= 0.0 || !lu.isInvertible()) {
+    double cond = 1.0;
+    if (with_condition) {
+      Eigen::JacobiSVD<Matrix> svd(mm);
+      const auto& sv = svd.singularValues();
+      double smin = sv.size() ? sv(sv.size() - 1) : 0.0;
+      cond = smin > 0.0 ? sv(0) / smin : kInf;
+    }
+    if (!(cond < kInf) || !lu.isInvertible()) {
       q.growth = q.condition = kInf;
       return q;
     }
-    q.condition = std::max(q.condition, sv(0) / smin);
+    q.condition = std::max(q.condition, cond);
     Matrix x = lu.solve(Matrix(hm));
     q.growth = std::max(q.growth, x.cwiseAbs().maxCoeff());
   }

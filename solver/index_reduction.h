@@ -166,6 +166,10 @@ class IndexReduction {
   /// Conditioning of `selection` at a point.
   SelectionQuality quality(const DummySelection& selection, std::span<const double> values,
                            std::span<const double> params, double t) const;
+  /// `quality(...).growth` alone, without the condition number (an SVD per level): what a
+  /// caller checking every few steps needs.
+  double growth(const DummySelection& selection, std::span<const double> values,
+                std::span<const double> params, double t) const;
   /// True when a fresh selection at this point is clearly better (kReselectGrowth); then
   /// `select` gives it.
   bool should_reselect(const DummySelection& selection, std::span<const double> values,
@@ -175,6 +179,8 @@ class IndexReduction {
   ReducedDae build(const DummySelection& selection) const;
 
  private:
+  SelectionQuality measure(const DummySelection& selection, std::span<const double> values,
+                           std::span<const double> params, double t, bool with_condition) const;
   struct Level {
     std::vector<int> rows;                  // working equations h_j
     std::vector<int> candidates;            // working variables that may be chosen at this level
