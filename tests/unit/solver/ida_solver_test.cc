@@ -72,6 +72,34 @@ TEST(IdaSolverTest, ExponentialDecay) {
   expect_rel(mid[0], -std::exp(-5.0), 1e-5, "dense output derivative");
 }
 
+TEST(IdaSolverTest, ProjectRestoresTheAlgebraicEquationsKeepingTheStates) {
+  // x' = -x, z = x^3 (algebraic), with z out of the error test (suppress_algebraic): after
+  // each advance `project` makes (y, y') satisfy both equations again, changing z and x'
+  // only. Checked against x = exp(-t), z = exp(-3t).
+  ExprPool p;
+  DaeSystem s;
+  s.residuals = {p.add(p.der(0), p.var(0)), p.sub(p.var(1), p.powi(p.var(0), 3))};
+  IdaOptions o;
+  o.rtol = 1e-6;
+  o.atol = {1e-10};
+  o.suppress_algebraic = true;
+  IntervalSolver ida(p, s, o);
+  std::vector<double> y0{1.0, 1.0}, yp0{-1.0, 0.0};
+  ida.init(0.0, y0, yp0);
+  for (double t : {0.3, 1.1, 2.7}) {
+    ASSERT_EQ(ida.advance(t).outcome, StepOutcome::kReachedTout);
+    const double x = ida.y()[0];
+    const double before = ida.y()[1] - x * x * x;
+    const bool changed = ida.project();
+    EXPECT_TRUE(changed || std::abs(before) <= 1e-15);
+    EXPECT_EQ(ida.y()[0], x) << "the state is IDA's";
+    EXPECT_NEAR(ida.y()[1], x * x * x, 1e-15 * (1 + x * x * x)) << "z = x^3 again";
+    EXPECT_NEAR(ida.yp()[0], -x, 1e-15) << "x' = -x again";
+    expect_rel(ida.y()[0], std::exp(-t), 1e-4, "x");
+    expect_rel(ida.y()[1], std::exp(-3 * t), 1e-4, "z");
+  }
+}
+
 // Published values (idaRoberts_dns.out, atol 1e-8 1e-14 1e-6): y(0.4) = (9.8517e-01,
 // 3.3864e-05, 1.4796e-02), first root y3 = 0.01 at t = 2.6403e-01, y1 = 1e-4 at 2.0793e+07,
 // y(4e10) = (5.1091e-08, 2.0437e-13, 1). The newer example (atol 1e-8 1e-6 1e-6) prints
