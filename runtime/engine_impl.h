@@ -149,8 +149,10 @@ constexpr double kConstraintTolerance = 1e-9;
 constexpr double kConstraintRtolFactor = 10.0;
 // A reduced mode checks whether its states should be chosen afresh every this many of
 // IDA's current steps (docs/index_reduction.md): the conditioning of a choice changes with
-// the solution, which moves little in a few steps, and a check costs a small QR.
-constexpr double kReselectCheckSteps = 8.0;
+// the solution, which moves little in a few steps, and a check costs a small QR. With the
+// error test over the states only the steps are longer, and 8 let the pendulum at rtol
+// 1e-6 swing onto a singular choice between two checks.
+constexpr double kReselectCheckSteps = 4.0;
 // The runtime re-selects when the current choice's growth factor exceeds this multiple of
 // a fresh choice's (solver::kReselectGrowth is 4): a pendulum with growth near 4 (|x| =
 // |y| / 4 with x'' the dummy) lost energy visibly (1e-5 J/kg in 5 ms at rtol 1e-9) before
@@ -162,6 +164,10 @@ constexpr double kRuntimeReselectGrowth = 2.0;
 // of the weight on Robertson's y3), well below what IDA's error test accepts, so a value
 // the instant really changed restarts IDA.
 constexpr double kResumeTolerance = 0.1;
+// A reduced mode keeps the compiled systems of at most this many selections besides the
+// current one (the oldest goes first): a mechanism meets a few choices of states again and
+// again, and each costs its tapes' memory.
+constexpr size_t kMaxCompiledSelections = 8;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -227,6 +233,18 @@ struct Engine::Impl {
     std::unique_ptr<solver::IndexReduction> reduction;
     solver::DummySelection selection;
     solver::ReducedDae reduced;
+    // The selection `reduced` and `ida` were built for, and the systems of the selections
+    // used before (a pendulum alternates between two): a re-selection back to one of them
+    // takes its compiled solver instead of compiling the tapes again (build_reduced).
+    struct CompiledSelection {
+      solver::DummySelection selection;
+      solver::ReducedDae reduced;
+      std::vector<solver::ExprId> residuals;
+      std::vector<solver::ExprId> switch_roots;
+      std::unique_ptr<solver::IntervalSolver> ida;
+    };
+    solver::DummySelection built;
+    std::vector<CompiledSelection> compiled;
     size_t inputs = 0;
     std::vector<solver::ExprId> input_roots;  // every root function, over the input slots
     solver::IdaOptions io;
