@@ -310,6 +310,11 @@ int run_model(const RunOptions& o, std::ostream& err) {
         "residual evaluations\n",
         s.point_phases, s.instant_attempts, s.intervals, s.modes_compiled, s.ida_steps,
         s.residual_evals);
+    err << fmt::format(
+        "hcc: {} modes held at most ({} evicted); {} point solvers built, {} held at most ({} "
+        "evicted)\n",
+        s.modes_live_peak, s.modes_evicted, s.point_solvers_built, s.point_solvers_live_peak,
+        s.point_solvers_evicted);
     for (const auto& r : s.reductions) err << "hcc: " << r << "\n";
     if (!s.reductions.empty()) err << fmt::format("hcc: {} state re-selections\n", s.reselections);
   }

@@ -59,6 +59,15 @@ struct EngineStats {
   long point_phases = 0;
   long intervals = 0;
   long modes_compiled = 0;
+  // The mode cache (kMaxCachedModes): the most modes held at once, and the modes evicted.
+  long modes_live_peak = 0;
+  long modes_evicted = 0;
+  // The point-system cache (kMaxCachedPointSolvers): point solvers (solver::PointSolver)
+  // built, one per independent component of an instant's equations not met before, the
+  // most held at once, and the evicted ones.
+  long point_solvers_built = 0;
+  long point_solvers_live_peak = 0;
+  long point_solvers_evicted = 0;
   long ida_steps = 0;
   long residual_evals = 0;
   long instant_attempts = 0;  // replays of instants while searching the defaults' choices

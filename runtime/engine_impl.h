@@ -155,6 +155,17 @@ constexpr double kReselectCheckSteps = 8.0;
 // |y| / 4 with x'' the dummy) lost energy visibly (1e-5 J/kg in 5 ms at rtol 1e-9) before
 // the switch; 2 switches at |x| = |y| / 2, which costs no more restarts.
 constexpr double kRuntimeReselectGrowth = 2.0;
+// Compiled modes kept for reuse (mode_for), the least recently used evicted beyond: a mode
+// holds its expression pool, tapes and IDA memory (about 0.3 MB for a Marsokhod), and a run
+// that meets new modes without end (a command's fresh locals, a terrain's grid cells) must
+// not grow with its length. A model that cycles through more modes than this recompiles
+// the one it meets again: the same system for an index-1 mode; a reduced mode chooses its
+// states afresh (docs/index_reduction.md).
+constexpr size_t kMaxCachedModes = 64;
+// Compiled point systems kept for reuse (solve_reals), the least recently used evicted
+// beyond, for the same reason: the whole instant's plans and the independent components'
+// solvers (solver::PointSolver) each count against it.
+constexpr size_t kMaxCachedPointSolvers = 256;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -180,7 +191,33 @@ struct Engine::Impl {
 
   // The point-phase expression pool: Var(i) is variable i, Var(n + i) its derivative.
   solver::ExprPool point_pool;
-  std::map<std::vector<int>, std::unique_ptr<solver::PointSolver>> point_cache;
+  // An instant's equations split into independent components (no unknown in common: ten
+  // rovers are ten components, or more), each solved by its own PointSolver, cached by its
+  // own equations and unknowns (point_key), so that an instant that changes one rover's
+  // equations builds a solver for that part only. Blocks are solved in BLT order within
+  // each component, as the whole system's solver would (its blocks are the components').
+  struct PointPlan {
+    struct Part {
+      std::shared_ptr<solver::PointSolver> solver;
+      std::vector<int> equations;  // positions in the residuals the plan was made for
+    };
+    std::vector<Part> parts;
+    long last_used = 0;
+  };
+  struct CachedPointSolver {
+    std::shared_ptr<solver::PointSolver> solver;
+    long last_used = 0;
+  };
+  std::map<std::vector<int>, PointPlan> point_plans;          // by point_key of the whole system
+  std::map<std::vector<int>, CachedPointSolver> point_cache;  // by point_key of a component
+  long point_uses = 0;
+  /// The plan for `res` in the unknowns `unk` (slots of the point pool), from the cache or
+  /// made; null when the system is not well-determined (the caller analyses it whole).
+  PointPlan* point_plan(const std::vector<solver::ExprId>& res, const std::vector<int>& unk);
+  /// Solves with a plan, component by component; on failure the result's equations are
+  /// positions in the plan's residuals.
+  static solver::PointSolveResult solve_plan(const PointPlan& plan, double* y, const double* yp,
+                                             const double* params, double t);
   /// point_cache's key: the residuals' node ids, -1, the unknowns' slots.
   static std::vector<int> point_key(const std::vector<solver::ExprId>& res,
                                     const std::vector<int>& unk) {
@@ -227,10 +264,14 @@ struct Engine::Impl {
     // not hold (derivatives above the first) when the mode restarts at that time.
     std::vector<double> values;
     double values_t = std::numeric_limits<double>::quiet_NaN();
+    long last_used = 0;  // mode_uses when mode_for last returned it (the cache's LRU order)
   };
   // In Mode::unknowns: a slot the index reduction added (no model variable).
   static constexpr int kReducedSlot = -2;
   std::map<std::string, std::unique_ptr<Mode>> modes;
+  long mode_uses = 0;
+  // Makes room for one more mode (kMaxCachedModes): evicts the least recently used.
+  void evict_modes();
   // The last interval ended at a discontinuity (a switch root), not at an event: the next
   // one starts at once, with no instant. Counted to stop a switch that flips back and forth
   // without time advancing (a sliding mode).

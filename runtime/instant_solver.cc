@@ -27,6 +27,117 @@ solver::StructureResult structure_of(const solver::ExprPool& pool,
 
 }  // namespace
 
+Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::ExprId>& res,
+                                                  const std::vector<int>& unk) {
+  std::vector<int> key = point_key(res, unk);
+  if (auto it = point_plans.find(key); it != point_plans.end()) {
+    it->second.last_used = ++point_uses;
+    return &it->second;
+  }
+  // The components: equations joined by the unknowns they share (union-find over the
+  // equations; an unknown links every equation that mentions it to the first one).
+  std::unordered_map<int, int> local;  // slot -> position in unk
+  for (size_t j = 0; j < unk.size(); ++j) local.emplace(unk[j], static_cast<int>(j));
+  std::vector<std::vector<int>> inc(res.size());  // positions in unk
+  for (size_t e = 0; e < res.size(); ++e) {
+    for (int v : solver::incidence(point_pool, res[e]).vars) {
+      auto it = local.find(v);
+      if (it != local.end()) inc[e].push_back(it->second);
+    }
+  }
+  std::vector<int> parent(res.size());
+  for (size_t e = 0; e < res.size(); ++e) parent[e] = static_cast<int>(e);
+  auto find = [&](int e) {
+    while (parent[static_cast<size_t>(e)] != e) {
+      parent[static_cast<size_t>(e)] = parent[static_cast<size_t>(parent[static_cast<size_t>(e)])];
+      e = parent[static_cast<size_t>(e)];
+    }
+    return e;
+  };
+  std::vector<int> first_eq(unk.size(), -1);
+  for (size_t e = 0; e < res.size(); ++e) {
+    for (int j : inc[e]) {
+      int& f = first_eq[static_cast<size_t>(j)];
+      if (f < 0) {
+        f = static_cast<int>(e);
+        continue;
+      }
+      int a = find(f), b = find(static_cast<int>(e));
+      if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  }
+  // Components in the order of their first equation; equations and unknowns keep their
+  // order within each.
+  std::map<int, std::pair<std::vector<int>, std::vector<int>>> comps;  // root -> eqs, unk
+  for (size_t e = 0; e < res.size(); ++e)
+    comps[find(static_cast<int>(e))].first.push_back(static_cast<int>(e));
+  for (size_t j = 0; j < unk.size(); ++j) {
+    if (first_eq[j] < 0) return nullptr;  // an unknown no equation mentions
+    comps[find(first_eq[j])].second.push_back(unk[j]);
+  }
+  PointPlan plan;
+  std::vector<std::pair<std::vector<int>, size_t>> missing;  // component key, part
+  for (auto& [root, c] : comps) {
+    std::vector<solver::ExprId> cres;
+    for (int e : c.first) cres.push_back(res[static_cast<size_t>(e)]);
+    std::vector<int> ckey = point_key(cres, c.second);
+    PointPlan::Part part;
+    part.equations = c.first;
+    if (auto it = point_cache.find(ckey); it != point_cache.end()) {
+      it->second.last_used = ++point_uses;
+      part.solver = it->second.solver;
+    } else {
+      if (!structure_of(point_pool, cres, c.second).well_determined()) return nullptr;
+      missing.emplace_back(std::move(ckey), plan.parts.size());
+    }
+    plan.parts.push_back(std::move(part));
+  }
+  for (auto& [ckey, k] : missing) {
+    auto& part = plan.parts[k];
+    std::vector<solver::ExprId> cres;
+    for (int e : part.equations) cres.push_back(res[static_cast<size_t>(e)]);
+    size_t split = static_cast<size_t>(std::find(ckey.begin(), ckey.end(), -1) - ckey.begin());
+    part.solver = std::make_shared<solver::PointSolver>(
+        point_pool, cres,
+        std::vector<int>(ckey.begin() + static_cast<std::ptrdiff_t>(split) + 1, ckey.end()));
+    ++stats.point_solvers_built;
+    while (point_cache.size() >= kMaxCachedPointSolvers) {
+      auto oldest = point_cache.begin();
+      for (auto it = point_cache.begin(); it != point_cache.end(); ++it) {
+        if (it->second.last_used < oldest->second.last_used) oldest = it;
+      }
+      point_cache.erase(oldest);
+      ++stats.point_solvers_evicted;
+    }
+    point_cache.emplace(std::move(ckey), CachedPointSolver{part.solver, ++point_uses});
+  }
+  stats.point_solvers_live_peak =
+      std::max(stats.point_solvers_live_peak, static_cast<long>(point_cache.size()));
+  // The plans hold their solvers too: bounded by the same number.
+  while (point_plans.size() >= kMaxCachedPointSolvers) {
+    auto oldest = point_plans.begin();
+    for (auto it = point_plans.begin(); it != point_plans.end(); ++it) {
+      if (it->second.last_used < oldest->second.last_used) oldest = it;
+    }
+    point_plans.erase(oldest);
+  }
+  plan.last_used = ++point_uses;
+  return &point_plans.emplace(std::move(key), std::move(plan)).first->second;
+}
+
+solver::PointSolveResult Engine::Impl::solve_plan(const PointPlan& plan, double* y,
+                                                  const double* yp, const double* params,
+                                                  double t) {
+  for (const auto& part : plan.parts) {
+    auto result = part.solver->solve(y, yp, params, t);
+    if (!result.ok()) {
+      for (int& e : result.equations) e = part.equations[static_cast<size_t>(e)];
+      return result;
+    }
+  }
+  return {};
+}
+
 solver::ExprId Engine::Impl::lower_point(const Expr& e, const Env& env, bool interval) {
   auto c = ctx();
   LowerContext lc{point_pool,
@@ -146,18 +257,15 @@ void Engine::Impl::solve_reals() {
   for (int round = 0; round < kMaxStructureRounds; ++round) {
     if (res.empty()) return;
     std::vector<int> unk(unknown.begin(), unknown.end());
-    const std::vector<int> key = point_key(res, unk);
-    auto it = point_cache.find(key);
-    if (it == point_cache.end()) {
-      // The structure decides the held-variable policy before any solver is built: a
-      // well-determined system gets its PointSolver (cached: residuals read prev(x) as
-      // parameters, so a recurring instant structure finds its solver here), and an
-      // over- or under-determined one frees held variables or sets equations aside and
-      // tries again.
+    // The structure decides the held-variable policy before any solver is built: a
+    // well-determined system gets its plan (cached: residuals read prev(x) as parameters,
+    // so a recurring instant structure finds its solvers here), and an over- or
+    // under-determined one frees held variables or sets equations aside and tries again.
+    PointPlan* plan = point_plan(res, unk);
+    if (plan == nullptr) {
       const solver::StructureResult sr = structure_of(point_pool, res, unk);
       if (sr.well_determined()) {
-        auto ps = std::make_unique<solver::PointSolver>(point_pool, res, unk);
-        it = point_cache.emplace(key, std::move(ps)).first;
+        throw std::logic_error("solve_reals: a well-determined system without a plan");
       } else {
         if (!sr.overdetermined_equations.empty()) {
           // A constraint on the states only (x^2 + y^2 = L^2 of a pendulum, no derivative,
@@ -294,11 +402,14 @@ void Engine::Impl::solve_reals() {
         d.kept.push_back(pos == position.end() ? static_cast<int>(eq_of0.size()) : pos->second);
       }
       d.unknown = unknown;
+      // Bounded as the point solvers are: past the bound the decisions are made afresh
+      // (the same ones: they depend only on their key).
+      if (decisions.size() >= kMaxCachedPointSolvers) decisions.clear();
       decisions.emplace(key0, std::move(d));
     }
     std::vector<double> left(n);
     for (size_t i = 0; i < n; ++i) left[i] = model.vars[i].left;
-    auto result = it->second->solve(y.data(), nullptr, left.data(), t);
+    auto result = solve_plan(*plan, y.data(), nullptr, left.data(), t);
     if (!result.ok()) {
       auto where_eqs = to_eqs(result.equations);
       RunError err(

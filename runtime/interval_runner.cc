@@ -145,16 +145,8 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
   }
   if (algebraic.empty()) return;
   std::vector<int> unk(unknown.begin(), unknown.end());
-  const std::vector<int> key = point_key(res, unk);
-  auto it = point_cache.find(key);
-  if (it == point_cache.end()) {
-    try {
-      it = point_cache.emplace(key, std::make_unique<solver::PointSolver>(point_pool, res, unk))
-               .first;
-    } catch (const solver::StructureError&) {
-      return;  // not square here: IDA's repair will say what is wrong
-    }
-  }
+  const PointPlan* plan = point_plan(res, unk);
+  if (plan == nullptr) return;  // not square here: IDA's repair will say what is wrong
   const double h = 1e-7 * (1.0 + std::abs(t));
   std::vector<double> y0(2 * n), y1(2 * n), left(n);
   for (size_t i = 0; i < n; ++i) {
@@ -164,10 +156,10 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
     y1[n + i] = y0[n + i];
     left[i] = y0[i];
   }
-  if (!it->second->solve(y0.data(), nullptr, left.data(), t).ok()) return;
+  if (!solve_plan(*plan, y0.data(), nullptr, left.data(), t).ok()) return;
   for (size_t i = 0; i < n; ++i) left[i] = y1[i];
   for (int s : algebraic) y1[static_cast<size_t>(s)] = y0[static_cast<size_t>(s)];
-  if (!it->second->solve(y1.data(), nullptr, left.data(), t + h).ok()) return;
+  if (!solve_plan(*plan, y1.data(), nullptr, left.data(), t + h).ok()) return;
   for (int s : algebraic) {
     auto i = static_cast<size_t>(s);
     model.vars[i].deriv = (y1[i] - y0[i]) / h;

@@ -138,6 +138,7 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   }
   auto it = modes.find(key);
   if (it != modes.end()) {
+    it->second->last_used = ++mode_uses;
     it->second->atoms = parts.atoms;
     it->second->envs = parts.envs;
     // A reduced mode met again (after an event, or restarted for a re-selection): its
@@ -146,7 +147,9 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     return *it->second;
   }
   ++stats.modes_compiled;
+  evict_modes();
   auto mode = std::make_unique<Mode>();
+  mode->last_used = ++mode_uses;
   mode->pool = std::make_unique<solver::ExprPool>();
   mode->unknowns = unknowns;
   mode->atoms = parts.atoms;
@@ -252,7 +255,9 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     std::string why;
     try {
       reduce_mode(*mode, parts, sys.residuals, sys.roots);
-      return *modes.emplace(key, std::move(mode)).first->second;
+      Mode& m = *modes.emplace(key, std::move(mode)).first->second;
+      stats.modes_live_peak = std::max(stats.modes_live_peak, static_cast<long>(modes.size()));
+      return m;
     } catch (const solver::IndexReductionError& e) {
       why = e.what();
       // Name the equations it names (the model's; the links are x' = Der(x)).
@@ -293,7 +298,21 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   io.rtol = opt.rtol;
   io.atol = {opt.atol};
   mode->ida = std::make_unique<solver::IntervalSolver>(pool, sys, io, mode->params.size());
-  return *modes.emplace(key, std::move(mode)).first->second;
+  Mode& m = *modes.emplace(key, std::move(mode)).first->second;
+  stats.modes_live_peak = std::max(stats.modes_live_peak, static_cast<long>(modes.size()));
+  return m;
+}
+
+void Engine::Impl::evict_modes() {
+  // Only between intervals: the mode of the interval that ended is not in use any more.
+  while (modes.size() >= kMaxCachedModes) {
+    auto oldest = modes.begin();
+    for (auto it = modes.begin(); it != modes.end(); ++it) {
+      if (it->second->last_used < oldest->second->last_used) oldest = it;
+    }
+    modes.erase(oldest);
+    ++stats.modes_evicted;
+  }
 }
 
 std::string Engine::Impl::reduced_slot_name(const Mode& mode, solver::VarRef v) const {
