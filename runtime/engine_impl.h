@@ -19,6 +19,7 @@
 #include <random>
 #include <set>
 #include <tuple>
+#include <unordered_map>
 
 #include "runtime/evaluator.h"
 #include "solver/ida_solver.h"
@@ -164,8 +165,12 @@ constexpr double kRuntimeReselectGrowth = 2.0;
 constexpr size_t kMaxCachedModes = 64;
 // Compiled point systems kept for reuse (solve_reals), the least recently used evicted
 // beyond, for the same reason: the whole instant's plans and the independent components'
-// solvers (solver::PointSolver) each count against it.
-constexpr size_t kMaxCachedPointSolvers = 256;
+// solvers (solver::PointSolver) each count against it. Components are cached modulo
+// renaming, so a fleet shares them: ten Marsokhods on long routes hold about 100.
+constexpr size_t kMaxCachedPointSolvers = 512;
+// Point-pool expressions whose slots are cached (point_vars), all dropped beyond: an entry
+// is a few slots, so this is a few MB at most.
+constexpr size_t kMaxCachedIncidences = size_t{1} << 18;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -200,6 +205,12 @@ struct Engine::Impl {
     struct Part {
       std::shared_ptr<solver::PointSolver> solver;
       std::vector<int> equations;  // positions in the residuals the plan was made for
+      // The point-pool slot of each of the solver's own slots: the component's unknowns
+      // first (solved), then the other slots it reads. The solver works on the component
+      // renamed into these slots, so components equal up to their variables (another
+      // rover's, or after fresh variables moved the derivatives' slots) share one.
+      std::vector<int> slots;
+      size_t unknowns = 0;
     };
     std::vector<Part> parts;
     long last_used = 0;
@@ -218,6 +229,10 @@ struct Engine::Impl {
   /// positions in the plan's residuals.
   static solver::PointSolveResult solve_plan(const PointPlan& plan, double* y, const double* yp,
                                              const double* params, double t);
+  /// The Var slots a point-pool expression reads (solver::incidence), cached by node: an
+  /// instant's equations are analysed again each time the instant grows.
+  const std::vector<int>& point_vars(solver::ExprId r);
+  std::unordered_map<int, std::vector<int>> point_vars_cache;
   /// point_cache's key: the residuals' node ids, -1, the unknowns' slots.
   static std::vector<int> point_key(const std::vector<solver::ExprId>& res,
                                     const std::vector<int>& unk) {
@@ -268,7 +283,8 @@ struct Engine::Impl {
   };
   // In Mode::unknowns: a slot the index reduction added (no model variable).
   static constexpr int kReducedSlot = -2;
-  std::map<std::string, std::unique_ptr<Mode>> modes;
+  std::map<std::vector<int>, std::unique_ptr<Mode>> modes;
+  solver::ExprPool mode_keys;  // the modes' keys (mode_for), in the modes' own slots
   long mode_uses = 0;
   // Makes room for one more mode (kMaxCachedModes): evicts the least recently used.
   void evict_modes();

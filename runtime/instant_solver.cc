@@ -10,14 +10,14 @@ namespace {
 
 // The structure of `res` in the unknowns `unk` (slots of the point pool): the analysis a
 // PointSolver makes, done first so that the held-variable policy works on its result.
-solver::StructureResult structure_of(const solver::ExprPool& pool,
-                                     const std::vector<solver::ExprId>& res,
+template <class Vars>
+solver::StructureResult structure_of(Vars&& vars, const std::vector<solver::ExprId>& res,
                                      const std::vector<int>& unk) {
   std::unordered_map<int, int> local;
   for (size_t j = 0; j < unk.size(); ++j) local.emplace(unk[j], static_cast<int>(j));
   std::vector<std::vector<int>> inc(res.size());
   for (size_t e = 0; e < res.size(); ++e) {
-    for (int v : solver::incidence(pool, res[e]).vars) {
+    for (int v : vars(res[e])) {
       auto it = local.find(v);
       if (it != local.end()) inc[e].push_back(it->second);
     }
@@ -38,9 +38,11 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
   // equations; an unknown links every equation that mentions it to the first one).
   std::unordered_map<int, int> local;  // slot -> position in unk
   for (size_t j = 0; j < unk.size(); ++j) local.emplace(unk[j], static_cast<int>(j));
-  std::vector<std::vector<int>> inc(res.size());  // positions in unk
+  std::vector<std::vector<int>> inc(res.size());    // positions in unk
+  std::vector<std::vector<int>> reads(res.size());  // every slot read
   for (size_t e = 0; e < res.size(); ++e) {
-    for (int v : solver::incidence(point_pool, res[e]).vars) {
+    reads[e] = point_vars(res[e]);
+    for (int v : reads[e]) {
       auto it = local.find(v);
       if (it != local.end()) inc[e].push_back(it->second);
     }
@@ -76,30 +78,58 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
     comps[find(first_eq[j])].second.push_back(unk[j]);
   }
   PointPlan plan;
-  std::vector<std::pair<std::vector<int>, size_t>> missing;  // component key, part
+  struct Missing {
+    std::vector<int> key;
+    size_t part;
+    std::vector<solver::ExprId> residuals;  // renamed
+  };
+  std::vector<Missing> missing;
   for (auto& [root, c] : comps) {
-    std::vector<solver::ExprId> cres;
-    for (int e : c.first) cres.push_back(res[static_cast<size_t>(e)]);
-    std::vector<int> ckey = point_key(cres, c.second);
     PointPlan::Part part;
     part.equations = c.first;
+    // The component renamed: its unknowns to slots 0 .., then what else it reads.
+    part.slots = c.second;
+    part.unknowns = c.second.size();
+    std::set<int> known;
+    for (int e : c.first) {
+      for (int v : reads[static_cast<size_t>(e)]) {
+        if (!local.count(v)) known.insert(v);
+      }
+    }
+    part.slots.insert(part.slots.end(), known.begin(), known.end());
+    std::unordered_map<int, int> renamed;
+    for (size_t j = 0; j < part.slots.size(); ++j)
+      renamed.emplace(part.slots[j], static_cast<int>(j));
+    std::vector<solver::ExprId> cres;
+    for (int e : c.first) {
+      cres.push_back(
+          solver::map_leaves(point_pool, res[static_cast<size_t>(e)], [&](solver::ExprId leaf) {
+            const solver::Node& nd = point_pool.node(leaf);
+            if (nd.op != solver::Op::kVar) return leaf;
+            return point_pool.var(renamed.at(nd.aux));
+          }));
+    }
+    std::vector<int> own(part.unknowns);
+    for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
+    std::vector<int> ckey = point_key(cres, own);
     if (auto it = point_cache.find(ckey); it != point_cache.end()) {
       it->second.last_used = ++point_uses;
       part.solver = it->second.solver;
     } else {
-      if (!structure_of(point_pool, cres, c.second).well_determined()) return nullptr;
-      missing.emplace_back(std::move(ckey), plan.parts.size());
+      if (!structure_of(
+               [this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); }, cres,
+               own)
+               .well_determined())
+        return nullptr;
+      missing.push_back({std::move(ckey), plan.parts.size(), cres});
     }
     plan.parts.push_back(std::move(part));
   }
-  for (auto& [ckey, k] : missing) {
+  for (auto& [ckey, k, cres] : missing) {
     auto& part = plan.parts[k];
-    std::vector<solver::ExprId> cres;
-    for (int e : part.equations) cres.push_back(res[static_cast<size_t>(e)]);
-    size_t split = static_cast<size_t>(std::find(ckey.begin(), ckey.end(), -1) - ckey.begin());
-    part.solver = std::make_shared<solver::PointSolver>(
-        point_pool, cres,
-        std::vector<int>(ckey.begin() + static_cast<std::ptrdiff_t>(split) + 1, ckey.end()));
+    std::vector<int> own(part.unknowns);
+    for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
+    part.solver = std::make_shared<solver::PointSolver>(point_pool, cres, own);
     ++stats.point_solvers_built;
     while (point_cache.size() >= kMaxCachedPointSolvers) {
       auto oldest = point_cache.begin();
@@ -128,14 +158,26 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
 solver::PointSolveResult Engine::Impl::solve_plan(const PointPlan& plan, double* y,
                                                   const double* yp, const double* params,
                                                   double t) {
+  std::vector<double> own;
   for (const auto& part : plan.parts) {
-    auto result = part.solver->solve(y, yp, params, t);
+    own.resize(part.slots.size());
+    for (size_t j = 0; j < part.slots.size(); ++j) own[j] = y[part.slots[j]];
+    auto result = part.solver->solve(own.data(), yp, params, t);
+    for (size_t j = 0; j < part.unknowns; ++j) y[part.slots[j]] = own[j];
     if (!result.ok()) {
       for (int& e : result.equations) e = part.equations[static_cast<size_t>(e)];
+      for (int& u : result.unknowns) u = part.slots[static_cast<size_t>(u)];
       return result;
     }
   }
   return {};
+}
+
+const std::vector<int>& Engine::Impl::point_vars(solver::ExprId r) {
+  auto it = point_vars_cache.find(r.index);
+  if (it != point_vars_cache.end()) return it->second;
+  if (point_vars_cache.size() >= kMaxCachedIncidences) point_vars_cache.clear();
+  return point_vars_cache.emplace(r.index, solver::incidence(point_pool, r).vars).first->second;
 }
 
 solver::ExprId Engine::Impl::lower_point(const Expr& e, const Env& env, bool interval) {
@@ -192,8 +234,8 @@ void Engine::Impl::solve_reals() {
     }
     res.push_back(r);
     eq_of.push_back(static_cast<int>(k));
-    auto inc = solver::incidence(point_pool, r);
-    mentions.emplace_back(inc.vars.begin(), inc.vars.end());
+    const auto& inc = point_vars(r);
+    mentions.emplace_back(inc.begin(), inc.end());
   }
   told_now.assign(n, false);
   for (const auto& m : mentions) {
@@ -263,7 +305,8 @@ void Engine::Impl::solve_reals() {
     // under-determined one frees held variables or sets equations aside and tries again.
     PointPlan* plan = point_plan(res, unk);
     if (plan == nullptr) {
-      const solver::StructureResult sr = structure_of(point_pool, res, unk);
+      const solver::StructureResult sr = structure_of(
+          [this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); }, res, unk);
       if (sr.well_determined()) {
         throw std::logic_error("solve_reals: a well-determined system without a plan");
       } else {

@@ -124,27 +124,103 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
       throw;
     }
   }
-  std::string key;
-  for (auto r : scratch) key += fmt::format("{},", r.index);
-  key += "|";
-  for (int v : unknowns) key += fmt::format("{},", v);
-  key += "|";
-  for (int v : links) key += fmt::format("{},", v);
-  key += "|";
-  for (const auto& a : parts.atoms) {
-    auto g = point_pool.sub(lower_point(*a.first->a, *a.second, true),
-                            lower_point(*a.first->b, *a.second, true));
-    key += fmt::format("{},", g.index);
+  // The mode's DAE in its own slots (unknown k is unknowns[k], parameter k params[k]): the
+  // model's equations, the links, the atoms' root functions, with the switches frozen on
+  // the branches that hold now (their switching functions are root functions after the
+  // atoms'; a root there restarts the interval: no instant).
+  std::map<int, int> slot;
+  for (size_t k = 0; k < unknowns.size(); ++k) slot[unknowns[k]] = static_cast<int>(k);
+  struct Lowered {
+    std::vector<int> params;
+    solver::DaeSystem sys;
+    solver::FrozenExprs frozen;
+  };
+  auto lower_system = [&](solver::ExprPool& pool) {
+    Lowered low;
+    std::map<int, int> pslot;
+    auto value = [&](int v) {
+      auto s = slot.find(v);
+      if (s != slot.end()) return pool.var(s->second);
+      auto p = pslot.find(v);
+      if (p == pslot.end()) {
+        p = pslot.emplace(v, static_cast<int>(low.params.size())).first;
+        low.params.push_back(v);
+      }
+      return pool.param(p->second);
+    };
+    auto c = ctx();
+    LowerContext lc{pool,
+                    c,
+                    value,
+                    [&](int v) {
+                      auto s = slot.find(v);
+                      if (s == slot.end()) return pool.zero();  // a held variable
+                      return pool.der(s->second);
+                    },
+                    value,
+                    {}};
+    auto& sys = low.sys;
+    for (const auto& q : parts.eqs) {
+      sys.residuals.push_back(
+          pool.sub(lower(*q.expr->a, *q.env, lc), lower(*q.expr->b, *q.env, lc)));
+    }
+    // The links after the model's equations (residual k < parts.eqs.size() is equation k).
+    for (int v : links) {
+      int below = model.vars[static_cast<size_t>(v)].derivative_of;
+      sys.residuals.push_back(pool.sub(pool.der(slot.at(below)), pool.var(slot.at(v))));
+    }
+    for (const auto& a : parts.atoms) {
+      sys.roots.push_back(
+          pool.sub(lower(*a.first->a, *a.second, lc), lower(*a.first->b, *a.second, lc)));
+    }
+    std::vector<double> y0(unknowns.size()), yp0(unknowns.size()), p0(low.params.size());
+    for (size_t k = 0; k < unknowns.size(); ++k) {
+      y0[k] = model.vars[static_cast<size_t>(unknowns[k])].value;
+      yp0[k] = model.vars[static_cast<size_t>(unknowns[k])].deriv;
+    }
+    for (size_t k = 0; k < low.params.size(); ++k)
+      p0[k] = model.vars[static_cast<size_t>(low.params[k])].value;
+    low.frozen = solver::freeze_switches(pool, sys.residuals,
+                                         solver::SwitchPoint{y0, yp0, p0, t, {}, on_boundary});
+    sys.residuals = low.frozen.exprs;
+    for (auto g : low.frozen.switches) sys.roots.push_back(g);
+    return low;
+  };
+  // The cache's key is that DAE built in a pool of its own (mode_keys, hash-consed), so a
+  // mode is found again modulo renaming: a command's fresh locals (a `new` in a method),
+  // or another object of the same class in the same state, make the same key. The key
+  // also holds how many equations are the model's (they name the errors) and the links.
+  std::vector<int> key;
+  std::vector<int> key_params;  // the parameters, in the order the lowering meets them
+  {
+    Lowered canon = lower_system(mode_keys);
+    key_params = canon.params;
+    for (auto r : canon.sys.residuals) key.push_back(r.index);
+    key.push_back(-1);
+    for (auto r : canon.sys.roots) key.push_back(r.index);
+    key.push_back(-1);
+    key.push_back(static_cast<int>(unknowns.size()));
+    key.push_back(static_cast<int>(canon.params.size()));
+    key.push_back(static_cast<int>(parts.eqs.size()));
+    key.push_back(static_cast<int>(canon.frozen.switches.size()));
+    key.insert(key.end(), canon.frozen.sides.begin(), canon.frozen.sides.end());
+    key.push_back(-1);
+    for (int v : links) key.push_back(slot.at(v));
   }
   auto it = modes.find(key);
   if (it != modes.end()) {
-    it->second->last_used = ++mode_uses;
-    it->second->atoms = parts.atoms;
-    it->second->envs = parts.envs;
+    Mode& m = *it->second;
+    m.last_used = ++mode_uses;
+    // The same DAE over this interval's variables.
+    for (size_t k = 0; k < unknowns.size(); ++k) m.unknowns[k] = unknowns[k];
+    m.links = links;
+    m.params = key_params;
+    m.atoms = parts.atoms;
+    m.envs = parts.envs;
     // A reduced mode met again (after an event, or restarted for a re-selection): its
     // states are chosen afresh if the current choice is poor here.
-    if (it->second->reduction) reselect_if_due(*it->second, false);
-    return *it->second;
+    if (m.reduction) reselect_if_due(m, false);
+    return m;
   }
   ++stats.modes_compiled;
   evict_modes();
@@ -154,63 +230,14 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   mode->unknowns = unknowns;
   mode->atoms = parts.atoms;
   mode->envs = parts.envs;
-  std::map<int, int> slot;
-  for (size_t k = 0; k < unknowns.size(); ++k) slot[unknowns[k]] = static_cast<int>(k);
-  std::map<int, int> pslot;
   auto& pool = *mode->pool;
-  auto value = [&](int v) {
-    auto s = slot.find(v);
-    if (s != slot.end()) return pool.var(s->second);
-    auto p = pslot.find(v);
-    if (p == pslot.end()) {
-      p = pslot.emplace(v, static_cast<int>(mode->params.size())).first;
-      mode->params.push_back(v);
-    }
-    return pool.param(p->second);
-  };
-  auto c = ctx();
-  LowerContext lc{pool,
-                  c,
-                  value,
-                  [&](int v) {
-                    auto s = slot.find(v);
-                    if (s == slot.end()) return pool.zero();  // a held variable
-                    return pool.der(s->second);
-                  },
-                  value,
-                  {}};
-  solver::DaeSystem sys;
-  for (const auto& q : parts.eqs) {
-    sys.residuals.push_back(pool.sub(lower(*q.expr->a, *q.env, lc), lower(*q.expr->b, *q.env, lc)));
-  }
-  // The links after the model's equations (residual k < parts.eqs.size() is equation k).
-  for (int v : links) {
-    int below = model.vars[static_cast<size_t>(v)].derivative_of;
-    sys.residuals.push_back(pool.sub(pool.der(slot.at(below)), pool.var(slot.at(v))));
-  }
+  Lowered own = lower_system(pool);
+  mode->params = own.params;
+  solver::DaeSystem sys = own.sys;
   mode->links = links;
-  for (const auto& a : parts.atoms) {
-    sys.roots.push_back(
-        pool.sub(lower(*a.first->a, *a.second, lc), lower(*a.first->b, *a.second, lc)));
-  }
-  {
-    // The same branches as the key's, in the mode's own slots; the switching functions are
-    // root functions after the atoms' (a root there restarts the interval: no instant).
-    std::vector<double> y0(unknowns.size()), yp0(unknowns.size()), p0(mode->params.size());
-    for (size_t k = 0; k < unknowns.size(); ++k) {
-      y0[k] = model.vars[static_cast<size_t>(unknowns[k])].value;
-      yp0[k] = model.vars[static_cast<size_t>(unknowns[k])].deriv;
-    }
-    for (size_t k = 0; k < mode->params.size(); ++k)
-      p0[k] = model.vars[static_cast<size_t>(mode->params[k])].value;
-    auto frozen = solver::freeze_switches(pool, sys.residuals,
-                                          solver::SwitchPoint{y0, yp0, p0, t, {}, on_boundary});
-    sys.residuals = frozen.exprs;
-    for (auto g : frozen.switches) sys.roots.push_back(g);
-    mode->switches = frozen.switches.size();
-    mode->switch_sides = frozen.sides;
-    mode->switch_roots = frozen.switches;
-  }
+  mode->switches = own.frozen.switches.size();
+  mode->switch_sides = own.frozen.sides;
+  mode->switch_roots = own.frozen.switches;
   if (unknowns.empty()) {
     // Nothing to integrate: a clock variable carries IDA (and the roots) to the next event.
     mode->unknowns.push_back(-1);
