@@ -32,3 +32,7 @@ hcc_rss_test(wait_loop_instants wait_loop.hcc 1000 10000 --dt 100)
 # 100 vs 1000 events under `always new z in {...}`.
 hcc_rss_test(new_in_always_events new_in_always.hcc 10 100 --dt 1)
 
+# 20 vs 200 s of a patrolling Marsokhod on a bilinear grid (bench/models/fleet): every cell
+# edge brings a new mode (about 7 a second), so the mode cache is full and evicting from
+# the short run on; without eviction the long run's peak was 9x the short run's.
+hcc_rss_test(rover_grid_modes ../../bench/models/fleet/one_dem.hcc 20 200 --dt 1)
