@@ -127,6 +127,11 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
   }
   for (auto& [ckey, k, cres] : missing) {
     auto& part = plan.parts[k];
+    // Two equal components of this instant (two wheels' equations) build one solver.
+    if (auto it = point_cache.find(ckey); it != point_cache.end()) {
+      part.solver = it->second.solver;
+      continue;
+    }
     std::vector<int> own(part.unknowns);
     for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
     part.solver = std::make_shared<solver::PointSolver>(point_pool, cres, own);
