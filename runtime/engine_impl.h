@@ -168,9 +168,10 @@ constexpr size_t kMaxCachedModes = 64;
 // solvers (solver::PointSolver) each count against it. Components are cached modulo
 // renaming, so a fleet shares them: ten Marsokhods on long routes hold about 100.
 constexpr size_t kMaxCachedPointSolvers = 512;
-// Point-pool expressions whose slots are cached (point_vars), all dropped beyond: an entry
-// is a few slots, so this is a few MB at most.
-constexpr size_t kMaxCachedIncidences = size_t{1} << 18;
+// Point-pool expressions whose slots are cached (point_vars), all dropped beyond: an instant
+// of a hundred rovers has about 10,000 equations; an entry is a few slots (under 100
+// bytes), so this is about 3 MB at most.
+constexpr size_t kMaxCachedIncidences = size_t{1} << 15;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
