@@ -344,6 +344,11 @@ int run_model(const RunOptions& o, std::ostream& err) {
     err << fmt::format("hcc: {} IDA (re)initialisations, {} intervals went on without IDAReInit\n",
                        s.ida_inits, s.ida_resumed);
     for (const auto& r : s.initial_values) err << "hcc: " << r << "\n";
+    err << fmt::format(
+        "hcc: {} modes held at most ({} evicted); {} point solvers built, {} held at most ({} "
+        "evicted)\n",
+        s.modes_live_peak, s.modes_evicted, s.point_solvers_built, s.point_solvers_live_peak,
+        s.point_solvers_evicted);
     for (const auto& r : s.reductions) err << "hcc: " << r << "\n";
     if (!s.reductions.empty()) err << fmt::format("hcc: {} state re-selections\n", s.reselections);
   }

@@ -20,6 +20,7 @@
 #include <set>
 #include <span>
 #include <tuple>
+#include <unordered_map>
 
 #include "runtime/evaluator.h"
 #include "solver/ida_solver.h"
@@ -168,6 +169,22 @@ constexpr double kResumeTolerance = 0.1;
 // current one (the oldest goes first): a mechanism meets a few choices of states again and
 // again, and each costs its tapes' memory.
 constexpr size_t kMaxCompiledSelections = 8;
+// Compiled modes kept for reuse (mode_for), the least recently used evicted beyond: a mode
+// holds its expression pool, tapes and IDA memory (about 0.3 MB for a Marsokhod), and a run
+// that meets new modes without end (a command's fresh locals, a terrain's grid cells) must
+// not grow with its length. A model that cycles through more modes than this recompiles
+// the one it meets again: the same system for an index-1 mode; a reduced mode chooses its
+// states afresh (docs/index_reduction.md).
+constexpr size_t kMaxCachedModes = 64;
+// Compiled point systems kept for reuse (solve_reals), the least recently used evicted
+// beyond, for the same reason: the whole instant's plans and the independent components'
+// solvers (solver::PointSolver) each count against it. Components are cached modulo
+// renaming, so a fleet shares them: ten Marsokhods on long routes hold about 100.
+constexpr size_t kMaxCachedPointSolvers = 512;
+// Point-pool expressions whose slots are cached (point_vars), all dropped beyond: an instant
+// of a hundred rovers has about 10,000 equations; an entry is a few slots (under 100
+// bytes), so this is about 3 MB at most.
+constexpr size_t kMaxCachedIncidences = size_t{1} << 15;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -193,7 +210,43 @@ struct Engine::Impl {
 
   // The point-phase expression pool: Var(i) is variable i, Var(n + i) its derivative.
   solver::ExprPool point_pool;
-  std::map<std::vector<int>, std::unique_ptr<solver::PointSolver>> point_cache;
+  // An instant's equations split into independent components (no unknown in common: ten
+  // rovers are ten components, or more), each solved by its own PointSolver, cached by its
+  // own equations and unknowns (point_key), so that an instant that changes one rover's
+  // equations builds a solver for that part only. Blocks are solved in BLT order within
+  // each component, as the whole system's solver would (its blocks are the components').
+  struct PointPlan {
+    struct Part {
+      std::shared_ptr<solver::PointSolver> solver;
+      std::vector<int> equations;  // positions in the residuals the plan was made for
+      // The point-pool slot of each of the solver's own slots: the component's unknowns
+      // first (solved), then the other slots it reads. The solver works on the component
+      // renamed into these slots, so components equal up to their variables (another
+      // rover's, or after fresh variables moved the derivatives' slots) share one.
+      std::vector<int> slots;
+      size_t unknowns = 0;
+    };
+    std::vector<Part> parts;
+    long last_used = 0;
+  };
+  struct CachedPointSolver {
+    std::shared_ptr<solver::PointSolver> solver;
+    long last_used = 0;
+  };
+  std::map<std::vector<int>, PointPlan> point_plans;          // by point_key of the whole system
+  std::map<std::vector<int>, CachedPointSolver> point_cache;  // by point_key of a component
+  long point_uses = 0;
+  /// The plan for `res` in the unknowns `unk` (slots of the point pool), from the cache or
+  /// made; null when the system is not well-determined (the caller analyses it whole).
+  PointPlan* point_plan(const std::vector<solver::ExprId>& res, const std::vector<int>& unk);
+  /// Solves with a plan, component by component; on failure the result's equations are
+  /// positions in the plan's residuals.
+  static solver::PointSolveResult solve_plan(const PointPlan& plan, double* y, const double* yp,
+                                             const double* params, double t);
+  /// The Var slots a point-pool expression reads (solver::incidence), cached by node: an
+  /// instant's equations are analysed again each time the instant grows.
+  const std::vector<int>& point_vars(solver::ExprId r);
+  std::unordered_map<int, std::vector<int>> point_vars_cache;
   /// point_cache's key: the residuals' node ids, -1, the unknowns' slots.
   static std::vector<int> point_key(const std::vector<solver::ExprId>& res,
                                     const std::vector<int>& unk) {
@@ -258,10 +311,15 @@ struct Engine::Impl {
     bool resumable = false;
     std::vector<double> resume_params;
     long steps_counted = 0, residual_evals_counted = 0;
+    long last_used = 0;  // mode_uses when mode_for last returned it (the cache's LRU order)
   };
   // In Mode::unknowns: a slot the index reduction added (no model variable).
   static constexpr int kReducedSlot = -2;
-  std::map<std::string, std::unique_ptr<Mode>> modes;
+  std::map<std::vector<int>, std::unique_ptr<Mode>> modes;
+  solver::ExprPool mode_keys;  // the modes' keys (mode_for), in the modes' own slots
+  long mode_uses = 0;
+  // Makes room for one more mode (kMaxCachedModes): evicts the least recently used.
+  void evict_modes();
   // The last interval ended at a discontinuity (a switch root), not at an event: the next
   // one starts at once, with no instant. Counted to stop a switch that flips back and forth
   // without time advancing (a sliding mode).
