@@ -17,6 +17,15 @@ EvalContext Engine::Impl::ctx() {
 }
 
 void Engine::Impl::run() {
+  try {
+    run_loop();
+  } catch (...) {
+    flush_deferred_row();  // a failed run keeps every row it computed
+    throw;
+  }
+}
+
+void Engine::Impl::run_loop() {
   rec.begin(model);
   std::vector<Job> due;
   // Initial values are equations of the creation instant only.
@@ -48,6 +57,7 @@ void Engine::Impl::run() {
       for (auto& w : watchers) {
         if (w.kind == Watcher::kEvery && !w.done && alive(w.scope)) w.last = w.at_instant;
       }
+      flush_deferred_row();
       t = stop;
     } else {
       double t_before = t;
@@ -87,6 +97,7 @@ void Engine::Impl::run() {
       cause = "root of ";
       for (const Atom& a : atoms_in_order(fired)) cause += where(a.first->range) + " ";
     } else if (t >= opt.t_end && (timers.empty() || timers.begin()->first > t)) {
+      flush_deferred_row();
       rec.row(t, model, false);
       break;
     } else {

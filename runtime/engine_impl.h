@@ -402,6 +402,14 @@ struct Engine::Impl {
   // An under-determined part found while the instant is still growing: defaults may yet
   // supply its equations, so it is an error only if it survives to quiescence.
   std::optional<RunError> incomplete;
+  // The last solve left variables to the interval (a pendulum's multiplier and the rates
+  // only its constraint's derivatives determine): the instant's row would show stale
+  // values for them, so it is written once the interval has made them consistent
+  // (deferred_row, flush_deferred_row), or with what is known if the run stops first.
+  bool values_left_to_interval = false;
+  bool deferred_row = false;
+  std::vector<Job> deferred_prints;  // the instant's prints, with its row
+  void flush_deferred_row();
 
   // Solves the real equations told at this instant. Continuous and discrete variables keep
   // their left limit unless the equations need them (then they are reset). An
@@ -672,6 +680,7 @@ struct Engine::Impl {
   void edge_instant();
 
   void run();
+  void run_loop();  // run() without the flush of a deferred row on failure
 };
 
 }  // namespace hcc::runtime

@@ -225,6 +225,7 @@ int Engine::Impl::lhs_var(const Equation& q) {
 
 void Engine::Impl::solve_reals() {
   incomplete.reset();
+  values_left_to_interval = false;
   size_t n = nvars();
   std::vector<solver::ExprId> res;
   std::vector<int> eq_of;  // res index -> eqs index
@@ -453,6 +454,8 @@ void Engine::Impl::solve_reals() {
         if (!incomplete && !state_constraints_hold && !solves_freed_state) {
           incomplete = structure_error("under-determined system",
                                        to_eqs(sr.underdetermined_equations), slots);
+        } else if (!slots.empty()) {
+          values_left_to_interval = true;  // its row waits for them (point_phase)
         }
         // Solve the rest without the under-determined part.
         for (int s : slots) unknown.erase(s);

@@ -518,6 +518,11 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       }
     }
   }
+  // The instant's row, when it left values to this interval, shows them made consistent.
+  if (deferred_row) {
+    if (!resume) copy_back();
+    flush_deferred_row();
+  }
   ida.set_stop_time(stop);
 
   // Edges decided by a higher derivative. A when or every whose condition has an atom

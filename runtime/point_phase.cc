@@ -630,7 +630,13 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
     attempt_instant(due, extra);
     decisions_given = nullptr;
   }
-  for (const auto& p : prints) do_print(p);
+  // Prints show the instant's final values: those left to the interval once it has made
+  // them consistent (flush_deferred_row).
+  if (values_left_to_interval) {
+    deferred_prints = prints;
+  } else {
+    for (const auto& p : prints) do_print(p);
+  }
   // Watchers are judged at the instant here, and on its right limit at the start of the
   // next interval (interval_phase; docs/semantics.md, "Edges").
   for (auto& w : watchers) {
@@ -652,8 +658,21 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
     }
   }
   rec.event(t, cause, changed, model);
-  rec.row(t, model, false);
+  if (values_left_to_interval) {
+    deferred_row = true;
+  } else {
+    rec.row(t, model, false);
+  }
   advance_output_past(t);  // the point's rows stand for an output time that falls on it
+}
+
+void Engine::Impl::flush_deferred_row() {
+  std::vector<Job> p = std::move(deferred_prints);
+  deferred_prints.clear();
+  for (const auto& job : p) do_print(job);
+  if (!deferred_row) return;
+  deferred_row = false;
+  rec.row(t, model, false);
 }
 
 void Engine::Impl::edge_instant() {

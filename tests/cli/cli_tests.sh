@@ -533,6 +533,29 @@ M
   done
 }
 
+# The first row of an index-reduced run shows the initial point the interval made
+# consistent, not the creation instant's zeros for what only the constraint's derivatives
+# determine: x, u fixed, y and v guesses, so y = -L cos(th0), v = L w0 sin(th0) (from
+# x u + y v = 0) and lambda = (u^2 + v^2 - g y) / L^2 (the constraint differentiated twice).
+case_reduced_first_row() {
+  cat >pg.hcc <<'M'
+class Pendulum(L = 1, g = 9.81, th0 = 0.5, w0 = 0.3) {
+  var x = L * sin(th0), y guess -1, u = L * w0 * cos(th0), v guess 0, lambda;
+  always { x' = u, y' = v, u' = -lambda * x, v' = -lambda * y - g, x^2 + y^2 = L^2 }
+}
+Pendulum p;
+M
+  run 0 run pg.hcc --until 0.1 --dt 0.05 --out pg.csv
+  # time,p.x,p.y,p.u,p.v,p.lambda
+  local bad
+  bad=$(awk -F, 'NR == 2 { th = 0.5; w = 0.3; g = 9.81;
+      v = w * sin(th); y = -cos(th); u = w * cos(th); lam = u * u + v * v - g * y;
+      dv = $5 - v; dl = $6 - lam; dy = $3 - y; if (dv < 0) dv = -dv; if (dl < 0) dl = -dl;
+      if (dy < 0) dy = -dy;
+      if ($1 != 0 || dy > 1e-9 || dv > 1e-7 || dl > 1e-6) print $0 " (want y " y ", v " v ", lambda " lam ")" }' pg.csv)
+  [ -z "$bad" ] || fail "first row: $bad"
+}
+
 if ! declare -F "case_$CASE" >/dev/null; then
   echo "unknown case '$CASE'"
   exit 2
