@@ -131,7 +131,9 @@ ExprId Differentiator::rule(ExprId id) {
     case Op::kLog10:
       return p.div(da(), p.mul(a, p.constant(std::numbers::ln10)));
     case Op::kSqrt:
-      return p.div(da(), p.mul(p.constant(2.0), id));
+      // At sqrt(0) the derivative is 0/0 for sqrt(v^2) (or infinite): 0 there, the limit
+      // along the solution of `L' = sqrt(vx^2 + vy^2)` at rest, so a Jacobian stays finite.
+      return p.select(p.binary(Op::kGt, id, zero), p.div(da(), p.mul(p.constant(2.0), id)), zero);
     case Op::kAbs:
       return p.mul(p.unary(Op::kSign, a), da());
     case Op::kSinh:
@@ -141,7 +143,9 @@ ExprId Differentiator::rule(ExprId id) {
     case Op::kTanh:
       return p.mul(p.sub(p.one(), p.powi(id, 2)), da());
     case Op::kHypot:
-      return p.div(p.add(p.mul(a, da()), p.mul(b, db())), id);
+      // 0 at the origin, as for sqrt (its gradient there is not defined).
+      return p.select(p.binary(Op::kGt, id, zero), p.div(p.add(p.mul(a, da()), p.mul(b, db())), id),
+                      zero);
     case Op::kMin:
       return p.select(p.binary(Op::kLe, a, b), da(), db());
     case Op::kMax:
