@@ -3,7 +3,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(Threads REQUIRED)
 add_library(hcc_cli STATIC check_command.cc run_command.cc progress_recorder.cc plot_command.cc
-  number_option.cc output_file.cc run_guard.cc)
+  terrain_image.cc number_option.cc output_file.cc run_guard.cc)
 target_include_directories(hcc_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(hcc_cli PUBLIC hcc_stdlib hcc_runtime hcc_lang CLI11::CLI11 fmt::fmt
   PkgConfig::CAIRO Threads::Threads)

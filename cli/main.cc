@@ -133,6 +133,14 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--height", plot.height, "Height (points / pixels)")
       ->check(whole_number())
       ->capture_default_str();
+  plot_cmd->add_option("--terrain", plot.terrain_file,
+                       "Draw this DEM (ESRI grid, GeoTIFF, any GDAL raster) under the series");
+  plot_cmd->add_option("--terrain-generator", plot.terrain_generator,
+                       "Draw the crater generator under the series: SEED or "
+                       "seed=S,size=M,cell=M,craters=N,rocks=N,interpolation=bicubic|bilinear");
+  plot_cmd->add_option("--shade", plot.shade,
+                       "Terrain image: hillshade (sun at azimuth 315, altitude 45; the "
+                       "default) or height");
 
   try {
     app.parse(argc, argv);

@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -16,6 +18,8 @@
 #include <sstream>
 
 #include "cli/exit_codes.h"
+#include "cli/terrain_image.h"
+#include "stdlib/terrain.h"
 
 namespace hcc::cli {
 
@@ -24,6 +28,7 @@ namespace {
 constexpr int kUsage = kExitUsage;
 constexpr int kNoInput = kExitNoInput;
 constexpr int kCantCreate = kExitCantCreate;
+constexpr int kDataError = kExitModelError;
 
 struct Table {
   std::vector<std::string> columns;
@@ -149,17 +154,21 @@ void text_at(cairo_t* cr, const std::string& s, double x, double y, double ax, d
   cairo_show_text(cr, s.c_str());
 }
 
-void draw(cairo_t* cr, const PlotOptions& o, const std::vector<Series>& series,
-          const std::string& xlabel, const std::string& ylabel) {
-  const double w = o.width, h = o.height;
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-
-  const double left = 70, right = 20, top = o.title.empty() ? 20 : 45, bottom = 55;
-  const double pw = w - left - right, ph = h - top - bottom;
-
+// Where the plot area is on the page and the x-y extent it shows.
+struct Layout {
+  double left = 70, top = 20, pw = 0, ph = 0;
   Range rx, ry;
+};
+
+Layout layout(const PlotOptions& o, const std::vector<Series>& series) {
+  Layout l;
+  const double right = 20, bottom = 55;
+  l.top = o.title.empty() ? 20 : 45;
+  l.pw = o.width - l.left - right;
+  l.ph = o.height - l.top - bottom;
+  const double pw = l.pw, ph = l.ph;
+  Range& rx = l.rx;
+  Range& ry = l.ry;
   for (const auto& s : series) {
     for (double v : s.x) rx.add(v);
     for (double v : s.y) ry.add(v);
@@ -175,6 +184,33 @@ void draw(cairo_t* cr, const PlotOptions& o, const std::vector<Series>& series,
     ry.lo = cy - u * ph / 2;
     ry.hi = cy + u * ph / 2;
   }
+  return l;
+}
+
+// `terrain` (may be null) is drawn under the ticks and the series, stretched over the plot
+// area.
+void draw(cairo_t* cr, const PlotOptions& o, const std::vector<Series>& series,
+          const std::string& xlabel, const std::string& ylabel, const Layout& l,
+          cairo_surface_t* terrain) {
+  const double h = o.height;
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  const double left = l.left, top = l.top, pw = l.pw, ph = l.ph;
+  const Range &rx = l.rx, &ry = l.ry;
+  if (terrain != nullptr) {
+    cairo_save(cr);
+    cairo_rectangle(cr, left, top, pw, ph);
+    cairo_clip(cr);
+    cairo_translate(cr, left, top);
+    cairo_scale(cr, pw / cairo_image_surface_get_width(terrain),
+                ph / cairo_image_surface_get_height(terrain));
+    cairo_set_source_surface(cr, terrain, 0, 0);
+    // one image pixel per device pixel unless the image was capped (then smooth it)
+    cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_BILINEAR);
+    cairo_paint(cr);
+    cairo_restore(cr);
+  }
   auto px = [&](double x) { return left + (x - rx.lo) / (rx.hi - rx.lo) * pw; };
   auto py = [&](double y) { return top + ph - (y - ry.lo) / (ry.hi - ry.lo) * ph; };
 
@@ -183,10 +219,12 @@ void draw(cairo_t* cr, const PlotOptions& o, const std::vector<Series>& series,
   double sx = nice_step(rx.hi - rx.lo, 8), sy = nice_step(ry.hi - ry.lo, 8);
   cairo_set_line_width(cr, 0.6);
   for (double v = std::ceil(rx.lo / sx) * sx; v <= rx.hi + sx * 1e-9; v += sx) {
-    cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
-    cairo_move_to(cr, px(v), top);
-    cairo_line_to(cr, px(v), top + ph);
-    cairo_stroke(cr);
+    if (terrain == nullptr) {  // no grid lines over a terrain image
+      cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+      cairo_move_to(cr, px(v), top);
+      cairo_line_to(cr, px(v), top + ph);
+      cairo_stroke(cr);
+    }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, px(v), top + ph);
     cairo_line_to(cr, px(v), top + ph + 5);
@@ -194,10 +232,12 @@ void draw(cairo_t* cr, const PlotOptions& o, const std::vector<Series>& series,
     text_at(cr, tick_text(v, sx), px(v), top + ph + 8, 0.5, 0.0);
   }
   for (double v = std::ceil(ry.lo / sy) * sy; v <= ry.hi + sy * 1e-9; v += sy) {
-    cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
-    cairo_move_to(cr, left, py(v));
-    cairo_line_to(cr, left + pw, py(v));
-    cairo_stroke(cr);
+    if (terrain == nullptr) {
+      cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+      cairo_move_to(cr, left, py(v));
+      cairo_line_to(cr, left + pw, py(v));
+      cairo_stroke(cr);
+    }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, left - 5, py(v));
     cairo_line_to(cr, left, py(v));
@@ -290,6 +330,97 @@ void draw(cairo_t* cr, const PlotOptions& o, const std::vector<Series>& series,
   }
 }
 
+// Loads the terrain of --terrain or --terrain-generator (if any) and renders it over the
+// plot area: 0, or the exit code after a message.
+int terrain_image(const PlotOptions& o, const std::vector<Series>& series, const Layout& l,
+                  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>* image,
+                  std::ostream& err) {
+  if (o.terrain_file.empty() && o.terrain_generator.empty()) {
+    if (!o.shade.empty()) {
+      err << "hcc plot: --shade needs --terrain FILE or --terrain-generator SPEC\n";
+      return kUsage;
+    }
+    return 0;
+  }
+  if (!o.terrain_file.empty() && !o.terrain_generator.empty()) {
+    err << "hcc plot: give --terrain or --terrain-generator, not both\n";
+    return kUsage;
+  }
+  Shade shade = Shade::kHillshade;
+  if (o.shade == "height") {
+    shade = Shade::kHeight;
+  } else if (!o.shade.empty() && o.shade != "hillshade") {
+    err << "hcc plot: --shade must be hillshade or height, not '" << o.shade << "'\n";
+    return kUsage;
+  }
+  stdlib::Terrain terrain;
+  if (!o.terrain_file.empty()) {
+    // GDAL's own message for a missing file is long; say it plainly (66, as for a CSV).
+    if (!std::ifstream(o.terrain_file)) {
+      err << "hcc plot: cannot read the terrain '" << o.terrain_file
+          << "': " << std::strerror(errno) << "\n";
+      return kNoInput;
+    }
+    try {
+      terrain = stdlib::Terrain::from_file(o.terrain_file);
+    } catch (const stdlib::TerrainError& e) {
+      err << "hcc plot: the terrain '" << o.terrain_file << "' is not a usable DEM: " << e.what()
+          << "\n";
+      return kDataError;
+    }
+  } else {
+    stdlib::GeneratorParams p;
+    stdlib::Interpolation how;
+    std::string why;
+    if (!parse_generator_spec(o.terrain_generator, &p, &how, &why)) {
+      err << "hcc plot: " << why << "\n";
+      return kUsage;
+    }
+    try {
+      terrain = stdlib::Terrain::generate(p, how);
+    } catch (const stdlib::TerrainError& e) {
+      err << "hcc plot: --terrain-generator: " << e.what() << "\n";
+      return kUsage;
+    }
+  }
+  // Points of a series off the map: a note (the plot is still drawn).
+  const stdlib::Bounds b = terrain.bounds();
+  for (const Series& s : series) {
+    size_t off = 0, all = 0;
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      ++all;
+      if (!b.contains(s.x[i], s.y[i])) ++off;
+    }
+    if (off > 0) {
+      err << "hcc plot: note: " << off << " of " << all << " points of the series '" << s.label
+          << "' are outside the terrain's map, x in [" << b.x_min << ", " << b.x_max << "], y in ["
+          << b.y_min << ", " << b.y_max << "] (" << terrain.describe() << ")\n";
+    }
+  }
+  // One image pixel per output pixel (point), fewer if that passes kMaxTerrainPixels.
+  double iw = std::max(1.0, std::round(l.pw)), ih = std::max(1.0, std::round(l.ph));
+  if (iw * ih > kMaxTerrainPixels) {
+    const double f = std::sqrt(kMaxTerrainPixels / (iw * ih));
+    iw = std::max(1.0, std::floor(iw * f));
+    ih = std::max(1.0, std::floor(ih * f));
+  }
+  const TerrainView view{
+      l.rx.lo, l.rx.hi, l.ry.lo, l.ry.hi, static_cast<int>(iw), static_cast<int>(ih)};
+  TerrainImageInfo info;
+  try {
+    image->reset(render_terrain(terrain, shade, view, &info));
+  } catch (const std::exception& e) {
+    err << "hcc plot: cannot draw the terrain: " << e.what() << "\n";
+    return kDataError;
+  }
+  if (info.inside == 0) {
+    err << "hcc plot: note: the plot's extent does not meet the terrain's map, x in [" << b.x_min
+        << ", " << b.x_max << "], y in [" << b.y_min << ", " << b.y_max << "]\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int run_plot(const PlotOptions& o, std::ostream& err) {
@@ -352,6 +483,10 @@ int run_plot(const PlotOptions& o, std::ostream& err) {
   }
   std::string xlabel = o.xlabel.empty() ? o.xs[0] : o.xlabel;
   std::string ylabel = o.ylabel.empty() ? o.ys[0] : o.ylabel;
+  const Layout l = layout(o, series);
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> image(nullptr,
+                                                                           cairo_surface_destroy);
+  if (int rc = terrain_image(o, series, l, &image, err); rc != 0) return rc;
 
   if (!o.svg_out.empty()) {
     cairo_surface_t* surface = cairo_svg_surface_create(o.svg_out.c_str(), o.width, o.height);
@@ -361,7 +496,7 @@ int run_plot(const PlotOptions& o, std::ostream& err) {
       return kCantCreate;
     }
     cairo_t* cr = cairo_create(surface);
-    draw(cr, o, series, xlabel, ylabel);
+    draw(cr, o, series, xlabel, ylabel, l, image.get());
     cairo_destroy(cr);
     cairo_surface_finish(surface);
     cairo_status_t st = cairo_surface_status(surface);
@@ -374,7 +509,7 @@ int run_plot(const PlotOptions& o, std::ostream& err) {
   if (!o.png_out.empty()) {
     cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, o.width, o.height);
     cairo_t* cr = cairo_create(surface);
-    draw(cr, o, series, xlabel, ylabel);
+    draw(cr, o, series, xlabel, ylabel, l, image.get());
     cairo_destroy(cr);
     cairo_status_t st = cairo_surface_write_to_png(surface, o.png_out.c_str());
     cairo_surface_destroy(surface);

@@ -556,6 +556,51 @@ M
   [ -z "$bad" ] || fail "first row: $bad"
 }
 
+# --- hcc plot --terrain: a Marsokhod drive on a DEM (examples/data/bumps.asc) plotted over
+# its hillshade. The PNG has the asked size (its IHDR), and the SVG embeds the terrain as
+# an image (cairo writes an <image> element only for an image surface); bad terrain input
+# gives 66 (missing), 65 (not a DEM), 64 (a bad generator spec), and a series off the map
+# gives a note.
+case_plot_terrain() {
+  cp "$ROOT/examples/data/bumps.asc" .
+  cat >drive.hcc <<'M'
+import "rovers/marsokhod.hcc";
+DemTerrain site(file = "bumps.asc");
+Marsokhod M(x0 = 10, y0 = 10, phi0 = 0.4, terrain = site);
+wait 0.5 do M.Base.BaseController.BaseDrive(1, 1.0, 0.0, 10, 3)
+M
+  run 0 run drive.hcc --until 4 --out drive.csv
+  run 0 plot drive.csv --x M.x --y M.y --equal --terrain bumps.asc --png d.png --out d.svg \
+    --width 640 --height 480
+  [ -s d.png ] || fail "no d.png"
+  [ "$(od -An -tx1 -j 16 -N 8 d.png | tr -d ' \n')" = 00000280000001e0 ] ||
+    fail "d.png is not 640 x 480: $(od -An -tx1 -j 16 -N 8 d.png)"
+  grep -q '<image' d.svg || fail "no terrain image in d.svg"
+  run 0 plot drive.csv --x M.x --y M.y --out plain.svg
+  grep -q '<image' plain.svg && fail "an image in a plot without --terrain"
+  # the height map, and the generator with GeneratedTerrain's keys
+  run 0 plot drive.csv --x M.x --y M.y --terrain bumps.asc --shade height --out h.svg
+  grep -q '<image' h.svg || fail "no terrain image in h.svg"
+  run 0 plot drive.csv --x M.x --y M.y --terrain-generator seed=7,size=40,cell=0.5,craters=15 \
+    --out g.svg
+  grep -q '<image' g.svg || fail "no terrain image in g.svg"
+  [ -s err.txt ] && fail "unexpected messages"
+  # bad input
+  run 66 plot drive.csv --x M.x --y M.y --terrain nowhere.asc --out x.svg
+  err_has "cannot read the terrain 'nowhere.asc'"
+  echo "not a raster" >junk.asc
+  run 65 plot drive.csv --x M.x --y M.y --terrain junk.asc --out x.svg
+  err_has "is not a usable DEM"
+  run 64 plot drive.csv --x M.x --y M.y --terrain-generator seed=7,depth=2 --out x.svg
+  err_has "unknown key 'depth'"
+  run 64 plot drive.csv --x M.x --y M.y --terrain bumps.asc --shade relief --out x.svg
+  err_has "--shade must be hillshade or height"
+  [ ! -e x.svg ] || fail "x.svg written after an error"
+  # the drive is at x, y about 10 .. 13; a 5 m generated map leaves it outside
+  run 0 plot drive.csv --x M.x --y M.y --terrain-generator seed=1,size=5,cell=0.5 --out o.svg
+  err_has "are outside the terrain's map"
+}
+
 if ! declare -F "case_$CASE" >/dev/null; then
   echo "unknown case '$CASE'"
   exit 2
