@@ -30,8 +30,8 @@ uint32_t grey(double level) {  // level in [0, 1]; opaque ARGB32
 
 }  // namespace
 
-cairo_surface_t* render_terrain(const stdlib::Terrain& terrain, Shade shade,
-                                const TerrainView& v, TerrainImageInfo* info) {
+cairo_surface_t* render_terrain(const stdlib::Terrain& terrain, Shade shade, const TerrainView& v,
+                                TerrainImageInfo* info) {
   cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, v.width, v.height);
   cairo_surface_flush(s);
   unsigned char* data = cairo_image_surface_get_data(s);

@@ -8,7 +8,8 @@
 // normal is n = (-p, -q, 1) / sqrt(1 + p^2 + q^2) and the direction to the sun is
 // L = (sin A cos h, cos A cos h, sin h); the shade is max(0, n . L), i.e.
 //   shade = max(0, (sin h - p sin A cos h - q cos A cos h) / sqrt(1 + p^2 + q^2)),
-// the same value as ESRI's 255 (cos Z cos S + sin Z sin S cos(A_math - aspect)) / 255.
+// the same value as ESRI's 255 (cos Z cos S + sin Z sin S cos(A_math - aspect)) / 255
+// (those tools take the gradient from 3 x 3 finite differences; here it is the exact one).
 // A pixel's grey level is round(255 shade); the default sun is A = 315 deg, h = 45 deg.
 #pragma once
 
@@ -45,9 +46,9 @@ struct TerrainView {
 
 /// What the render found: pixels inside the terrain's map, and the heights shown.
 struct TerrainImageInfo {
-  int64_t inside = 0;   // pixels whose centre is on the map (the others are transparent)
-  double z_lo = 0.0;    // the lowest and highest height sampled (kHeight maps z_lo to
-  double z_hi = 0.0;    // dark and z_hi to light)
+  int64_t inside = 0;  // pixels whose centre is on the map (the others are transparent)
+  double z_lo = 0.0;   // the lowest and highest height sampled (kHeight maps z_lo to
+  double z_hi = 0.0;   // dark and z_hi to light)
 };
 
 /// Renders the terrain: kHillshade gives grey round(255 hillshade(gradient)); kHeight a

@@ -86,9 +86,10 @@ TEST(GeneratorSpec, SeedOrKeys) {
   ASSERT_TRUE(parse_generator_spec("7", &p, &how, &why)) << why;
   EXPECT_EQ(p.seed, 7u);
   EXPECT_EQ(how, stdlib::Interpolation::kBicubic);
-  ASSERT_TRUE(parse_generator_spec("seed=3,size=40,cell=0.5,craters=15,rocks=80,"
-                                   "interpolation=bilinear",
-                                   &p, &how, &why))
+  ASSERT_TRUE(
+      parse_generator_spec("seed=3,size=40,cell=0.5,craters=15,rocks=80,"
+                           "interpolation=bilinear",
+                           &p, &how, &why))
       << why;
   EXPECT_EQ(p.seed, 3u);
   EXPECT_EQ(p.size, 40.0);
@@ -106,9 +107,10 @@ TEST(GeneratorSpec, SeedOrKeys) {
 class PlotOverDem : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hcc_plot_terrain_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        std::filesystem::temp_directory_path() /
+        ("hcc_plot_terrain_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
     // the plane z = 0.5 x + 0.2 y on nodes every 1 m over [0, 10] x [0, 10]
     std::ofstream dem(dir_ / "plane.asc");
