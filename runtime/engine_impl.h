@@ -104,6 +104,9 @@ struct BoolTell {
   EnvPtr env;
   lang::SourceRange range;
   bool initial = false;  // a declared initial value: the weakest tell, any other one wins
+  // Whether the value reads no real (a constant, other bools, prev): known before the
+  // instant's reals are solved. -1 until told_bool_values first asks.
+  signed char before_reals = -1;
 };
 
 struct Call {
@@ -420,7 +423,11 @@ struct Engine::Impl {
   // mentions. Two tells that disagree are an error at the second.
   // At the start of an interval (`right_limit`) comparisons on their boundary are judged on
   // the right limit, as the interval's guards are.
-  std::vector<double> told_bool_values(bool right_limit = false);
+  // What the bool tells say: per slot 1 or 0, -1 when nothing tells it. With
+  // `before_reals`, only the tells whose values read no real are evaluated, and a slot told
+  // only by others is -2 (not known until the reals are solved).
+  std::vector<double> told_bool_values(bool right_limit = false, bool before_reals = false);
+  bool reads_no_real(const Expr& e, const Env& env);
 
   // Real solve and bool tells, to a fixed point (a bool may depend on a real and back).
   void solve_instant();

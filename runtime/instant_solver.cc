@@ -563,7 +563,33 @@ std::optional<RunError> Engine::Impl::inconsistent_initial_values(const std::vec
   return err;
 }
 
-std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
+bool Engine::Impl::reads_no_real(const Expr& e, const Env& env) {
+  std::set<int> reads;
+  if (!mentioned_vars(e, env, reads)) return false;
+  for (int v : reads) {
+    if (model.vars[static_cast<size_t>(v)].type != lang::TypeKind::kBool) return false;
+  }
+  // mentioned_vars does not look into a function's body (`function a() = x > 0` reads x):
+  // a call of anything but a builtin, a native or prev is not known to read no real.
+  std::function<bool(const Expr&)> pure = [&](const Expr& x) {
+    if (x.kind == ExprKind::kCall) {
+      auto k = x.a->resolution.kind;
+      if (k != lang::Resolution::kBuiltin && k != lang::Resolution::kNative &&
+          k != lang::Resolution::kPrev)
+        return false;
+    }
+    for (const auto* y : {x.a.get(), x.b.get(), x.c.get()}) {
+      if (y && !(x.kind == ExprKind::kCall && y == x.a.get()) && !pure(*y)) return false;
+    }
+    for (const auto& arg : x.args) {
+      if (!pure(*arg.value)) return false;
+    }
+    return true;
+  };
+  return pure(e);
+}
+
+std::vector<double> Engine::Impl::told_bool_values(bool right_limit, bool before_reals) {
   std::vector<double> next(nvars(), -1.0);
   // As for reals, a declared initial value gives way to what the instant tells.
   std::vector<bool> told_otherwise(nvars(), false);
@@ -571,8 +597,16 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
     if (!b.initial) told_otherwise[static_cast<size_t>(b.var)] = true;
   }
   std::vector<const BoolTell*> teller(nvars(), nullptr);  // the tell that set each slot
-  for (const auto& b : bools) {
+  std::vector<bool> waits(nvars(), false);                // told by a tell that reads a real
+  for (auto& b : bools) {
     if (b.initial && told_otherwise[static_cast<size_t>(b.var)]) continue;
+    if (before_reals && b.value) {
+      if (b.before_reals < 0) b.before_reals = reads_no_real(*b.value, *b.env) ? 1 : 0;
+      if (b.before_reals == 0) {
+        waits[static_cast<size_t>(b.var)] = true;
+        continue;
+      }
+    }
     double v = 1.0;
     if (b.value) {
       EvalContext c = right_limit
@@ -593,21 +627,19 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
     slot = v;
     teller[static_cast<size_t>(b.var)] = &b;
   }
+  for (size_t i = 0; i < next.size(); ++i) {
+    if (waits[i] && next[i] < 0) next[i] = -2.0;
+  }
   return next;
 }
 
 void Engine::Impl::solve_instant() {
-  for (int iter = 0; iter < kMaxBoolRounds; ++iter) {
-    solve_reals();
-    // x' of a variable whose derivatives have variables of their own is that variable.
-    for (auto& v : model.vars) {
-      if (v.derivative_var >= 0) v.deriv = model.vars[static_cast<size_t>(v.derivative_var)].value;
-    }
-    std::vector<double> next = told_bool_values();
+  // Sets the bools to what `next` says (told_bool_values); true when one changed.
+  auto apply = [&](const std::vector<double>& next) {
     bool changed = false;
     for (size_t i = 0; i < nvars(); ++i) {
       Variable& v = model.vars[i];
-      if (v.type != lang::TypeKind::kBool) continue;
+      if (v.type != lang::TypeKind::kBool || next[i] == -2.0) continue;
       // Closed world: a plain bool that nothing tells is false; a discrete one keeps.
       double want = next[i] >= 0 ? next[i] : (v.discrete ? v.left : 0.0);
       if (want != v.value) {
@@ -615,7 +647,21 @@ void Engine::Impl::solve_instant() {
         changed = true;
       }
     }
-    if (!changed) return;
+    return changed;
+  };
+  // The tells whose values read no real (`turn = false` from a body that fired, `p = q`
+  // for a bool q) are known before the reals are solved: they are applied first, so that
+  // the reals are never solved with a bool's old value beside the instant's new numbers (a
+  // state that is neither the old one nor the new, where `b / (a() - b)` may be 0/0).
+  for (int iter = 0; iter < kMaxBoolRounds && apply(told_bool_values(false, true)); ++iter) {
+  }
+  for (int iter = 0; iter < kMaxBoolRounds; ++iter) {
+    solve_reals();
+    // x' of a variable whose derivatives have variables of their own is that variable.
+    for (auto& v : model.vars) {
+      if (v.derivative_var >= 0) v.deriv = model.vars[static_cast<size_t>(v.derivative_var)].value;
+    }
+    if (!apply(told_bool_values())) return;
   }
   throw RunError({}, fmt::format("at t = {}: boolean variables keep changing while the instant "
                                  "is solved (a bool defined through its own negation?)",
