@@ -409,6 +409,10 @@ struct Engine::Impl {
   // only its constraint's derivatives determine): the instant's row would show stale
   // values for them, so it is written once the interval has made them consistent
   // (deferred_row, flush_deferred_row), or with what is known if the run stops first.
+  // mentioned_vars follows user functions into their bodies, at most this deep (a
+  // recursive function's reads are then unknown, and a guard on it waits).
+  static constexpr int kMaxFunctionReadsDepth = 16;
+  int function_reads_depth = 0;
   bool values_left_to_interval = false;
   bool deferred_row = false;
   std::vector<Job> deferred_prints;  // the instant's prints, with its row

@@ -203,15 +203,6 @@ solver::ExprId lower_builtin(const lang::BuiltinFunction& bf,
   return bf.fn == lang::BuiltinFn::kDiv ? q : pool.sub(args[0], pool.mul(args[1], q));
 }
 
-// The environment a function's body runs in: its owner object, and a slot for each
-// parameter (bound by the caller).
-Env function_env(const Ref& f, const Model& model) {
-  Env fenv;
-  fenv.self = f.object ? f.object : model.root;
-  fenv.locals.resize(f.binding->node->params.size());
-  return fenv;
-}
-
 using lang::Resolution;
 
 // A name the checker did not resolve reaches the runtime only through a defect.
@@ -251,6 +242,15 @@ const NativeFunction* native_function(const Expr& callee, const EvalContext& ctx
 }
 
 }  // namespace
+
+// The environment a function's body runs in: its owner object, and a slot for each
+// parameter (bound by the caller).
+Env function_env(const Ref& f, const Model& model) {
+  Env fenv;
+  fenv.self = f.object ? f.object : model.root;
+  fenv.locals.resize(f.binding->node->params.size());
+  return fenv;
+}
 
 std::vector<const Expr*> bind_call(const std::vector<lang::ParamSpec>& params,
                                    const std::vector<lang::Argument>& args,

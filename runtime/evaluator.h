@@ -122,6 +122,9 @@ struct EvalContext {
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// The environment a user function's body runs in (f a Ref::kFunction): its owner object,
+/// and one local slot per parameter, for the caller to bind.
+Env function_env(const Ref& f, const Model& model);
 
 /// The argument expression for each parameter of a call (null: the parameter's default),
 /// by lang::bind_arguments, the rule the checker applied. A call the checker would have

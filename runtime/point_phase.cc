@@ -375,9 +375,38 @@ bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& 
       }
       return false;
     }
-    case ExprKind::kCall:
+    case ExprKind::kCall: {
       if (e.a->resolution.kind == lang::Resolution::kPrev) return true;
-      break;
+      // A user function reads what its body reads (its parameters stand for the
+      // arguments, read below): `function a() = turn ? 0 : 1` in a guard reads turn.
+      if (e.a->resolution.kind == lang::Resolution::kBuiltin ||
+          e.a->resolution.kind == lang::Resolution::kNative)
+        break;
+      bool known = true;
+      try {
+        Ref f = resolve(*e.a, env, c);
+        if (f.kind == Ref::kFunction && f.binding != nullptr && f.binding->node != nullptr &&
+            f.binding->node->expr) {
+          if (function_reads_depth >= kMaxFunctionReadsDepth) {
+            known = false;  // a deep or recursive chain: not known, so a guard waits
+          } else {
+            Env fenv = function_env(f, model);
+            for (auto& local : fenv.locals) local = Binding::constant(0.0);
+            ++function_reads_depth;
+            try {
+              known = mentioned_vars(*f.binding->node->expr, fenv, vars_out);
+            } catch (...) {
+              --function_reads_depth;
+              throw;
+            }
+            --function_reads_depth;
+          }
+        }
+      } catch (const RunError&) {
+      }
+      for (const auto& arg : e.args) known = mentioned_vars(*arg.value, env, vars_out) && known;
+      return known;
+    }
     case ExprKind::kSum:
       return false;
     case ExprKind::kDerivative:
