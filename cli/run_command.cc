@@ -289,6 +289,7 @@ int run_model(const RunOptions& o, std::ostream& err) {
   eo.zeno_window = o.zeno_window;
   eo.zeno_gap = o.zeno_gap;
   eo.agent_order_seed = o.agent_order;
+  eo.interrupt_signal = &SignalGuard::pending;
   runtime::Engine engine(model, registry, eo, progress, print);
 
   int code = kExitOk;

@@ -100,7 +100,10 @@ void Engine::Impl::expand(const Job& job) {
       break;
     }
     case NodeKind::kForall:
-      for_each_index(job, [&](const Job& body) { expand(body); });
+      for_each_index(job, [&](const Job& body) {
+        poll_interrupt();
+        expand(body);
+      });
       break;
     default:
       throw RunError(n.range, "internal error: a declaration in agent position");
@@ -411,7 +414,10 @@ void Engine::Impl::collect(const Job& job, ModeParts& parts) {
       atoms_of(*n.expr);
       return;
     case NodeKind::kForall:
-      for_each_index(job, [&](const Job& body) { collect(body, parts); });
+      for_each_index(job, [&](const Job& body) {
+        poll_interrupt();
+        collect(body, parts);
+      });
       return;
     case NodeKind::kNew: {
       // The same locals as at the instants (a `new` under always keeps its variables).

@@ -36,6 +36,13 @@ class Recorder {
   virtual void end() {}
 };
 
+/// A run stopped from outside (EngineOptions::interrupt_signal reported a signal). Not a
+/// std::exception on purpose: the engine turns those into run errors, and this one must
+/// reach the driver as it is (exit 128 + signal).
+struct Interrupted {
+  int signal;
+};
+
 struct EngineOptions {
   double t_end = 10.0;
   double dt = 0.1;  // output step (dense output)
@@ -53,6 +60,12 @@ struct EngineOptions {
   /// initial agents of the objects, and the items of every block, in a permutation drawn
   /// from this seed (the same every run). A model's result must not depend on it.
   std::uint64_t agent_order_seed = 0;
+  /// Polled at bounded intervals inside long work (every pass of an instant's fixed point,
+  /// every replay of the defaults' search, every structure round of the instant's reals,
+  /// every Newton iteration of a point solver, every IDA residual evaluation, every mode
+  /// compiled, every forall item expanded): returns a signal number to stop the run with
+  /// `Interrupted`, or 0. Null: never interrupted. It must be cheap (an atomic load).
+  int (*interrupt_signal)() = nullptr;
 };
 
 struct EngineStats {

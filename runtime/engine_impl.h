@@ -556,6 +556,12 @@ struct Engine::Impl {
   // Zeno guard: `zeno_points` point phases in a row, each within `zeno_window` seconds of
   // the one before (a guard chattering at one instant, or events accumulating).
   void check_zeno();
+  /// Throws Interrupted when opt.interrupt_signal reports a signal (EngineOptions).
+  void poll_interrupt() const {
+    if (opt.interrupt_signal != nullptr) {
+      if (int sig = opt.interrupt_signal()) throw Interrupted{sig};
+    }
+  }
   bool have_last_point = false;
   double last_point = 0.0;
   int close_points = 0;

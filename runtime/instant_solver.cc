@@ -304,6 +304,7 @@ void Engine::Impl::solve_reals() {
   const std::vector<int> eq_of0 = eq_of;
   bool state_constraints_hold = false;
   for (int round = 0; round < kMaxStructureRounds; ++round) {
+    poll_interrupt();
     if (res.empty()) return;
     std::vector<int> unk(unknown.begin(), unknown.end());
     // The structure decides the held-variable policy before any solver is built: a
@@ -598,6 +599,7 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit) {
 
 void Engine::Impl::solve_instant() {
   for (int iter = 0; iter < kMaxBoolRounds; ++iter) {
+    poll_interrupt();
     solve_reals();
     // x' of a variable whose derivatives have variables of their own is that variable.
     for (auto& v : model.vars) {

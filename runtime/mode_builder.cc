@@ -222,6 +222,7 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     if (m.reduction) reselect_if_due(m, false);
     return m;
   }
+  poll_interrupt();
   ++stats.modes_compiled;
   evict_modes();
   auto mode = std::make_unique<Mode>();
@@ -324,6 +325,7 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   solver::IdaOptions io;
   io.rtol = opt.rtol;
   io.atol = {opt.atol};
+  io.interrupt_poll = [this] { poll_interrupt(); };
   mode->ida = std::make_unique<solver::IntervalSolver>(pool, sys, io, mode->params.size());
   Mode& m = *modes.emplace(key, std::move(mode)).first->second;
   stats.modes_live_peak = std::max(stats.modes_live_peak, static_cast<long>(modes.size()));
@@ -366,6 +368,7 @@ void Engine::Impl::reduce_mode(Mode& mode, const ModeParts& parts,
   mode.input_roots = roots;
   mode.io.rtol = opt.rtol;
   mode.io.atol = {opt.atol};
+  mode.io.interrupt_poll = [this] { poll_interrupt(); };
   // The error test over the chosen states only; the interval runner projects each returned
   // point onto the equations (docs/index_reduction.md, "Error control and the output values").
   mode.io.suppress_algebraic = true;

@@ -52,6 +52,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
   bool any_unknown = false;
   std::vector<bool> added(cands.size(), false);
   auto add = [&](size_t k) {
+    poll_interrupt();  // a body's tells can be a whole array's variables
     added[k] = true;
     const auto& [known, vars] = tells_of(cands[k].body, cands[k].env);
     if (!known) {
@@ -93,6 +94,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
   for (bool grew = !ready_only; grew;) {
     grew = through_bool_tells();
     for (size_t k = 0; k < cands.size(); ++k) {
+      poll_interrupt();
       if (added[k]) continue;
       std::set<int> reads;
       bool known = mentioned_vars(*cands[k].guard, *cands[k].env, reads);
@@ -181,6 +183,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     if (alive(j.scope)) expand(j);
   }
   for (int guard = 0;; ++guard) {
+    poll_interrupt();
     if (guard > kMaxFixedPointPasses)
       throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
     solve_instant();
@@ -254,6 +257,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         }
       }
       for (size_t i = 0; i < asks.size() && !progress; ++i) {
+        poll_interrupt();  // judging a guard's settledness walks every pending body
         if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
           continue;
         auto c = ctx();
@@ -272,6 +276,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         progress = true;  // re-solve before judging the next guard: this body may change it
       }
       for (size_t i = 0; i < watchers.size() && !progress; ++i) {
+        poll_interrupt();
         Watcher& w = watchers[i];
         if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
         auto c = ctx();
@@ -555,6 +560,7 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
   int attempts = 0;
   bool last_stands = false;  // the state now is that of found[0]
   while (true) {
+    poll_interrupt();
     if (attempts > 0) restore(start);
     ++attempts;
     ++stats.instant_attempts;

@@ -132,6 +132,7 @@ struct IntervalSolver::Impl {
   static int residual_fn(double tt, N_Vector y, N_Vector ypv, N_Vector rr, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
+      if (self->options.interrupt_poll) self->options.interrupt_poll();
       double* r = data(rr);
       self->residual.evaluate(data(y), data(ypv), self->params.data(), tt, r);
       for (std::size_t i = 0; i < self->n; ++i) {

@@ -13,6 +13,7 @@
 // reported to IDA as recoverable, so it retries with a smaller step.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -77,6 +78,11 @@ struct IdaOptions {
   /// Leave algebraic unknowns out of the local error test (needs `differential`).
   bool suppress_algebraic = false;
   VectorKind vector = VectorKind::kDefault;
+  /// Called before every residual evaluation (IDA's steps, IDACalcIC). What it throws is
+  /// kept, the residual reports an unrecoverable failure, and `advance` or `calc_ic`
+  /// rethrows it once IDA has returned: how a long interval is interrupted from outside
+  /// without throwing through SUNDIALS. Empty: nothing is called.
+  std::function<void()> interrupt_poll;
 };
 
 /// The DAE of one mode. Unknown i is `Var(i)` / `Der(i)` in the residuals.

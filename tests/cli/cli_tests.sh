@@ -173,6 +173,70 @@ case_signal_int() { interrupt_with INT 130; }
 case_signal_term() { interrupt_with TERM 143; }
 case_signal_hup() { interrupt_with HUP 129; }
 
+# A signal during one long piece of work, not between rows: the engine polls the flag
+# inside it (EngineOptions::interrupt_signal). SIGTERM once the first row is out and about
+# a second has passed; hcc must exit with 143 within a few seconds, whole rows only.
+interrupt_long() {
+  local model=$1 csv=$2
+  shift 2
+  rm -f "$csv"
+  "$HCC" run "$model" "$@" --out "$csv" 2>err.txt &
+  local pid=$!
+  local n=0
+  while [ "$(wc -l 2>/dev/null <"$csv" || echo 0)" -lt 2 ] && [ $n -lt 200 ]; do
+    sleep 0.1
+    n=$((n + 1))
+  done
+  sleep 1
+  kill -0 $pid 2>/dev/null || fail "$model: the run ended before the signal (too short a test)"
+  kill -s TERM $pid
+  local i=0
+  while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do
+    sleep 0.1
+    i=$((i + 1))
+  done
+  if kill -0 $pid 2>/dev/null; then
+    kill -s KILL $pid
+    fail "$model: hcc still running 5 s after SIGTERM"
+  fi
+  wait $pid
+  local got=$?
+  [ $got -eq 143 ] || fail "$model: exit $got, expected 143"
+  err_has "(SIGTERM)"
+  whole_rows "$csv"
+}
+
+# One instant that takes minutes: at t = 0.5, 1500 asks whose bodies each tell an element
+# of one array (judging each guard walks every pending body). The CSV ends with the
+# instant's left-limit row, t = 0.5, x = 0.5.
+case_signal_term_long_instant() {
+  cat >inst.hcc <<'M'
+var x = 0, b[1500];
+always x' = 1,
+wait 0.5 do forall i in 0..1499 do if x > 0 then b[i] = i
+M
+  interrupt_long inst.hcc inst.csv --until 1 --dt 0.1 --record x
+  err_has "interrupted at t = 0.5 "
+  local last
+  last=$(tail -n 1 inst.csv)
+  awk -F, '{ d = $2 - 0.5; if (d < 0) d = -d; exit !($1 == 0.5 && d < 1e-9) }' <<<"$last" ||
+    fail "last row '$last', expected the left limit at t = 0.5"
+}
+
+# One interval step of output that takes seconds: 300 fast oscillators at rtol 1e-10 (some
+# 20000 IDA steps per second of model time) and one output step of 3 s. Only the t = 0 row
+# is whole when the signal comes.
+case_signal_term_long_interval() {
+  cat >osc.hcc <<'M'
+var x = 0, p[300], q[300];
+forall i in 0..299 do { p[i] = 0, q[i] = 1 },
+always x' = 1,
+always forall i in 0..299 do { p[i]' = 1e3 * q[i], q[i]' = -1e3 * p[i] }
+M
+  interrupt_long osc.hcc osc.csv --until 3 --dt 3 --rtol 1e-10 --record x
+  [ "$(cat osc.csv)" = "$(printf 'time,x\n0,0')" ] || fail "osc.csv: $(cat osc.csv)"
+}
+
 # Rows reach the file while the run goes on (not only when a buffer fills or at the end):
 # the rows up to t = 1 are on disk although the run is still busy after that (at t = 1,
 # 600 oscillators start and each output step then takes many expensive IDA steps).
