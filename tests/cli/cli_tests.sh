@@ -234,6 +234,7 @@ always x' = 1,
 always forall i in 0..299 do { p[i]' = 1e3 * q[i], q[i]' = -1e3 * p[i] }
 M
   interrupt_long osc.hcc osc.csv --until 3 --dt 3 --rtol 1e-10 --record x
+  err_has "interrupted at t = 0 "
   [ "$(cat osc.csv)" = "$(printf 'time,x\n0,0')" ] || fail "osc.csv: $(cat osc.csv)"
 }
 
