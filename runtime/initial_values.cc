@@ -74,8 +74,8 @@ void Engine::Impl::initial_point(const ModeParts& parts, Mode& mode, const std::
   for (int pass = 0; pass < 4; ++pass) {
     for (size_t k = 0; k < mode.inputs; ++k) {
       int v = mode.unknowns[k];
-      int w = red.variable({static_cast<int>(k), 0});
-      if (v < 0 || w < 0) continue;
+      int w = static_cast<int>(k);  // working variable k is input slot k
+      if (v < 0) continue;
       const Variable& x = model.vars[static_cast<size_t>(v)];
       bool differential = x.has_derivative || x.derivative_of >= 0;
       bool fixed = differential && static_cast<size_t>(v) < initial_fixed.size() &&

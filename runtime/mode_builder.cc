@@ -354,8 +354,26 @@ void Engine::Impl::reduce_mode(Mode& mode, const ModeParts& parts,
                                const std::vector<solver::ExprId>& residuals,
                                const std::vector<solver::ExprId>& roots) {
   auto& pool = *mode.pool;
-  auto red = std::make_unique<solver::IndexReduction>(
-      pool, solver::DaeInput{residuals, mode.unknowns.size(), {}});
+  // The links x' = Der(x) are not given to the reduction as equations: the slot of x' is
+  // declared the first derivative of x's slot (DaeInput::derivative_of), so the model's x'
+  // is the reduction's own derivative of x, not a second unknown tied to it by an equation
+  // (which doubled the reduced system's size and its Newton iterations per step).
+  solver::DaeInput input{
+      {residuals.begin(), residuals.begin() + static_cast<std::ptrdiff_t>(parts.eqs.size())},
+      mode.unknowns.size(),
+      std::vector<int>(mode.unknowns.size(), -1)};
+  {
+    std::map<int, int> slot;
+    for (size_t k = 0; k < mode.unknowns.size(); ++k) slot[mode.unknowns[k]] = static_cast<int>(k);
+    for (int v : mode.links) {
+      int below = model.vars[static_cast<size_t>(v)].derivative_of;
+      input.derivative_of[static_cast<size_t>(slot.at(v))] = slot.at(below);
+    }
+  }
+  if (residuals.size() != parts.eqs.size() + mode.links.size()) {
+    throw std::logic_error("reduce_mode: the residuals are not the equations and the links");
+  }
+  auto red = std::make_unique<solver::IndexReduction>(pool, input);
   if (!red->reduced()) {
     throw solver::IndexReductionError(
         "no equation needs differentiating, yet the structure "
@@ -387,16 +405,9 @@ void Engine::Impl::reduce_mode(Mode& mode, const ModeParts& parts,
   std::string eqs_text;
   for (size_t e = 0; e < diff.size(); ++e) {
     if (diff[e] == 0) continue;
-    std::string what;
-    if (e < parts.eqs.size()) {
-      what = where(parts.eqs[e].range);
-    } else {
-      int v = mode.links[e - parts.eqs.size()];
-      what = fmt::format(
-          "{} = d/dt {}", model.vars[static_cast<size_t>(v)].path,
-          model.vars[static_cast<size_t>(model.vars[static_cast<size_t>(v)].derivative_of)].path);
-    }
-    eqs_text += fmt::format("{}{} ({}x)", eqs_text.empty() ? "" : ", ", what, diff[e]);
+    // Equation e is the model's (the links are no equations of the reduction).
+    eqs_text +=
+        fmt::format("{}{} ({}x)", eqs_text.empty() ? "" : ", ", where(parts.eqs[e].range), diff[e]);
   }
   std::string states;
   for (auto v : mode.reduced.states)
@@ -477,8 +488,11 @@ void Engine::Impl::reduced_copy_back(Mode& mode) {
     int v = mode.unknowns[k];
     if (v < 0) continue;
     Variable& x = model.vars[static_cast<size_t>(v)];
-    x.value = mode.values[static_cast<size_t>(red.variable({static_cast<int>(k), 0}))];
-    int d = red.variable({static_cast<int>(k), 1});
+    // Working variable k is input slot k; a derivative variable's slot (x') is order 1 of
+    // x's, so its own derivative is the next order of that base.
+    x.value = mode.values[k];
+    solver::VarRef at = red.variables()[k];
+    int d = red.variable({at.unknown, at.order + 1});
     x.deriv = d >= 0 ? mode.values[static_cast<size_t>(d)] : 0.0;
   }
 }

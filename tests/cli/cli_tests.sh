@@ -475,8 +475,8 @@ M
   [ -z "$bad" ] || fail "x'' = -x is not x = cos t, x' = -sin t: row $bad"
 }
 
-# --stats shows what index reduction did: the rod of a pendulum differentiated twice, the
-# links x' = d/dt x once, the states chosen first (x and x' near the top, where |y| > |x|)
+# --stats shows what index reduction did: the rod of a pendulum differentiated twice (x' is
+# the reduction's own derivative of x, no link equation to differentiate), the states chosen first (x and x' near the top, where |y| > |x|)
 # and how often they were chosen afresh.
 case_stats_index_reduction() {
   cat >pend.hcc <<'M'
@@ -487,7 +487,7 @@ class Pendulum(L = 1, g = 9.81, theta0 = 2.5) {
 Pendulum p;
 M
   run 0 run pend.hcc --until 2 --rtol 1e-9 --atol 1e-11 --out p.csv --stats
-  err_has "index reduction at t = 0: differentiated line 3:54 (2x), p.x' = d/dt p.x (1x), p.y' = d/dt p.y (1x); states {p.x, p.x'}"
+  err_has "index reduction at t = 0: differentiated line 3:54 (2x); states {p.x, p.x'}"
   grep -qE "hcc: [1-9][0-9]* state re-selections" err.txt || fail "no re-selections reported"
   [ "$(head -1 p.csv)" = "time,p.x,p.x',p.y,p.y',p.lambda" ] || fail "header: $(head -1 p.csv)"
 }
