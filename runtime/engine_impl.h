@@ -154,6 +154,12 @@ constexpr double kConstraintRtolFactor = 10.0;
 // error test over the states only the steps are longer, and 8 let the pendulum at rtol
 // 1e-6 swing onto a singular choice between two checks.
 constexpr double kReselectCheckSteps = 4.0;
+// Before IDA's first step its step size is unknown; IDA's first step is at most this part
+// of the way to the time it is asked for (its initial-step rule, h0 <= 0.001 |tout - t0|),
+// so the first check comes after kReselectCheckSteps such steps. A quarter of the way to
+// the output row (as before) let the pendulum over --until 1000 (rows 10 s apart) swing
+// from y as its state through the bottom before the first check (IDA_TOO_MUCH_WORK).
+constexpr double kIdaFirstStepFraction = 0.001;
 // The runtime re-selects when the current choice's growth factor exceeds this multiple of
 // a fresh choice's (solver::kReselectGrowth is 4): a pendulum with growth near 4 (|x| =
 // |y| / 4 with x'' the dummy) lost energy visibly (1e-5 J/kg in 5 ms at rtol 1e-9) before

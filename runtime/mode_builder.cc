@@ -499,8 +499,8 @@ void Engine::Impl::reduced_copy_back(Mode& mode) {
 
 double Engine::Impl::reduced_check_time(const Mode& mode, double tout) const {
   double h = std::abs(mode.ida->current_step());
-  // Before the first step IDA has no step size: check after a small part of the way.
-  double check = h > 0.0 ? t + kReselectCheckSteps * h : t + (tout - t) / kReselectCheckSteps;
+  // Before the first step IDA has no step size: after as many of its largest first steps.
+  double check = t + kReselectCheckSteps * (h > 0.0 ? h : kIdaFirstStepFraction * (tout - t));
   // Not a check a rounding error before the output time.
   return check < tout - kSameTime * std::max(1.0, std::abs(tout)) ? check : tout;
 }
