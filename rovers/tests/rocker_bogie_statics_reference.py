@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """An independent reference for rovers/tests/rocker_bogie_statics_*.hcc and
-contact_curiosity_climb.hcc.
+contact_curiosity_climb_{15,12}deg.hcc.
 
 The quasi-static normal loads of a rocker-bogie rover standing on a plane of slope `a`
 along its heading (roll 0, the linkage in its nominal shape), from the six equilibrium
