@@ -134,29 +134,39 @@ case_write_file_too_large() {
 }
 
 # --- 3. signals: the CSV ends in a whole row, the message says when, exit 128 + N.
+# Waits until `csv` has `want` lines (at most 20 s: a sanitizer build starts slowly).
+wait_rows() {
+  local csv=$1 want=$2 n=0
+  while [ "$(wc -l 2>/dev/null <"$csv" || echo 0)" -lt "$want" ] && [ $n -lt 200 ]; do
+    sleep 0.1
+    n=$((n + 1))
+  done
+}
+
+# Waits up to `tenths` tenths of a second for `pid` to exit (else kills it and fails with
+# `what`); returns its exit status.
+wait_exit() {
+  local pid=$1 tenths=$2 what=$3 i=0
+  while kill -0 "$pid" 2>/dev/null && [ $i -lt "$tenths" ]; do
+    sleep 0.1
+    i=$((i + 1))
+  done
+  if kill -0 "$pid" 2>/dev/null; then
+    kill -s KILL "$pid"
+    fail "$what"
+  fi
+  wait "$pid"
+}
+
 interrupt_with() {
   local sig=$1 want=$2
   long_model
   rm -f long.csv
   "$HCC" run long.hcc --until 1e6 --dt 1e-3 --max-rows 1e9 --out long.csv 2>err.txt &
   local pid=$!
-  # Signal once rows are coming (a sanitizer build starts slowly).
-  local n=0
-  while [ "$(wc -l 2>/dev/null <long.csv || echo 0)" -lt 20 ] && [ $n -lt 200 ]; do
-    sleep 0.1
-    n=$((n + 1))
-  done
+  wait_rows long.csv 20  # signal once rows are coming
   kill -s "$sig" $pid
-  local i=0
-  while kill -0 $pid 2>/dev/null && [ $i -lt 100 ]; do
-    sleep 0.1
-    i=$((i + 1))
-  done
-  if kill -0 $pid 2>/dev/null; then
-    kill -s KILL $pid
-    fail "hcc still running 10 s after SIG$sig"
-  fi
-  wait $pid
+  wait_exit $pid 100 "hcc still running 10 s after SIG$sig"
   local got=$?
   [ $got -eq "$want" ] || fail "SIG$sig: exit $got, expected $want"
   err_has "interrupted at t = "
@@ -182,24 +192,11 @@ interrupt_long() {
   rm -f "$csv"
   "$HCC" run "$model" "$@" --out "$csv" 2>err.txt &
   local pid=$!
-  local n=0
-  while [ "$(wc -l 2>/dev/null <"$csv" || echo 0)" -lt 2 ] && [ $n -lt 200 ]; do
-    sleep 0.1
-    n=$((n + 1))
-  done
+  wait_rows "$csv" 2
   sleep 1
   kill -0 $pid 2>/dev/null || fail "$model: the run ended before the signal (too short a test)"
   kill -s TERM $pid
-  local i=0
-  while kill -0 $pid 2>/dev/null && [ $i -lt 50 ]; do
-    sleep 0.1
-    i=$((i + 1))
-  done
-  if kill -0 $pid 2>/dev/null; then
-    kill -s KILL $pid
-    fail "$model: hcc still running 5 s after SIGTERM"
-  fi
-  wait $pid
+  wait_exit $pid 50 "$model: hcc still running 5 s after SIGTERM"
   local got=$?
   [ $got -eq 143 ] || fail "$model: exit $got, expected 143"
   err_has "(SIGTERM)"
