@@ -221,7 +221,7 @@ M
 }
 
 # One interval step of output that takes seconds: 300 fast oscillators at rtol 1e-10 (some
-# 20000 IDA steps per second of model time) and one output step of 3 s. Only the t = 0 row
+# 20000 IDA steps per second of model time) and one output step of 1000 s. Only the t = 0 row
 # is whole when the signal comes.
 case_signal_term_long_interval() {
   cat >osc.hcc <<'M'
@@ -230,7 +230,9 @@ forall i in 0..299 do { p[i] = 0, q[i] = 1 },
 always x' = 1,
 always forall i in 0..299 do { p[i]' = 1e3 * q[i], q[i]' = -1e3 * p[i] }
 M
-  interrupt_long osc.hcc osc.csv --until 3 --dt 3 --rtol 1e-10 --record x
+  # One output step of 1000 s: minutes of work even on a fast machine, so the signal comes
+  # inside it however fast the build is.
+  interrupt_long osc.hcc osc.csv --until 1000 --dt 1000 --rtol 1e-10 --record x
   err_has "interrupted at t = 0 "
   [ "$(cat osc.csv)" = "$(printf 'time,x\n0,0')" ] || fail "osc.csv: $(cat osc.csv)"
 }
