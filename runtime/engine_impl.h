@@ -185,6 +185,24 @@ constexpr size_t kMaxCompiledSelections = 8;
 // the one it meets again: the same system for an index-1 mode; a reduced mode chooses its
 // states afresh (docs/index_reduction.md).
 constexpr size_t kMaxCachedModes = 64;
+
+// The one eviction of the engine's bounded caches (modes, point solvers, point plans):
+// erases the least recently used entries (`last_used(entry)`, a use counter) until fewer
+// than `bound` remain, calling `before_erase(entry)` first; returns how many it erased.
+template <class Map, class LastUsed, class BeforeErase>
+long evict_least_recent(Map& cache, size_t bound, LastUsed last_used, BeforeErase before_erase) {
+  long erased = 0;
+  while (!cache.empty() && cache.size() >= bound) {
+    auto oldest = cache.begin();
+    for (auto it = cache.begin(); it != cache.end(); ++it) {
+      if (last_used(*it) < last_used(*oldest)) oldest = it;
+    }
+    before_erase(*oldest);
+    cache.erase(oldest);
+    ++erased;
+  }
+  return erased;
+}
 // Compiled point systems kept for reuse (solve_reals), the least recently used evicted
 // beyond, for the same reason: the whole instant's plans and the independent components'
 // solvers (solver::PointSolver) each count against it. Components are cached modulo

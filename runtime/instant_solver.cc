@@ -136,26 +136,17 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
     for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
     part.solver = std::make_shared<solver::PointSolver>(point_pool, cres, own);
     ++stats.point_solvers_built;
-    while (point_cache.size() >= kMaxCachedPointSolvers) {
-      auto oldest = point_cache.begin();
-      for (auto it = point_cache.begin(); it != point_cache.end(); ++it) {
-        if (it->second.last_used < oldest->second.last_used) oldest = it;
-      }
-      point_cache.erase(oldest);
-      ++stats.point_solvers_evicted;
-    }
+    stats.point_solvers_evicted += evict_least_recent(
+        point_cache, kMaxCachedPointSolvers, [](const auto& e) { return e.second.last_used; },
+        [](const auto&) {});
     point_cache.emplace(std::move(ckey), CachedPointSolver{part.solver, ++point_uses});
   }
   stats.point_solvers_live_peak =
       std::max(stats.point_solvers_live_peak, static_cast<long>(point_cache.size()));
   // The plans hold their solvers too: bounded by the same number.
-  while (point_plans.size() >= kMaxCachedPointSolvers) {
-    auto oldest = point_plans.begin();
-    for (auto it = point_plans.begin(); it != point_plans.end(); ++it) {
-      if (it->second.last_used < oldest->second.last_used) oldest = it;
-    }
-    point_plans.erase(oldest);
-  }
+  evict_least_recent(
+      point_plans, kMaxCachedPointSolvers, [](const auto& e) { return e.second.last_used; },
+      [](const auto&) {});
   plan.last_used = ++point_uses;
   return &point_plans.emplace(std::move(key), std::move(plan)).first->second;
 }

@@ -334,16 +334,12 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
 
 void Engine::Impl::evict_modes() {
   // Only between intervals: the mode of the interval that ended is not in use any more.
-  while (modes.size() >= kMaxCachedModes) {
-    auto oldest = modes.begin();
-    for (auto it = modes.begin(); it != modes.end(); ++it) {
-      if (it->second->last_used < oldest->second->last_used) oldest = it;
-    }
-    // A new mode may take the freed memory: it is not the last interval's to go on with.
-    if (last_interval_mode == oldest->second.get()) last_interval_mode = nullptr;
-    modes.erase(oldest);
-    ++stats.modes_evicted;
-  }
+  stats.modes_evicted += evict_least_recent(
+      modes, kMaxCachedModes, [](const auto& e) { return e.second->last_used; },
+      [this](const auto& e) {
+        // A new mode may take the freed memory: it is not the last interval's to go on with.
+        if (last_interval_mode == e.second.get()) last_interval_mode = nullptr;
+      });
 }
 
 std::string Engine::Impl::reduced_slot_name(const Mode& mode, solver::VarRef v) const {

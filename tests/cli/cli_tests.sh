@@ -540,8 +540,9 @@ M
 }
 
 # --stats shows what index reduction did: the rod of a pendulum differentiated twice (x' is
-# the reduction's own derivative of x, no link equation to differentiate), the states chosen first (x and x' near the top, where |y| > |x|)
-# and how often they were chosen afresh.
+# the reduction's own derivative of x, no link equation to differentiate), the states
+# chosen first (x and x' near the top, where |y| > |x|) and how often they were chosen
+# afresh.
 case_stats_index_reduction() {
   cat >pend.hcc <<'M'
 class Pendulum(L = 1, g = 9.81, theta0 = 2.5) {
