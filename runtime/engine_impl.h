@@ -208,6 +208,10 @@ long evict_least_recent(Map& cache, size_t bound, LastUsed last_used, BeforeEras
 // solvers (solver::PointSolver) each count against it. Components are cached modulo
 // renaming, so a fleet shares them: ten Marsokhods on long routes hold about 100.
 constexpr size_t kMaxCachedPointSolvers = 512;
+// Components analysed (component_cache), the least recently used dropped beyond: an entry
+// is a component's slots and renamed residual ids (a rover's part of an instant: a few
+// hundred ints); a hundred rovers on long routes meet a few thousand distinct ones.
+constexpr size_t kMaxCachedComponents = 4096;
 // Point-pool expressions whose slots are cached (point_vars), all dropped beyond: an instant
 // of a hundred rovers has about 10,000 equations; an entry is a few slots (under 100
 // bytes), so this is about 3 MB at most.
@@ -264,8 +268,34 @@ struct Engine::Impl {
   std::map<std::vector<int>, CachedPointSolver> point_cache;  // by point_key of a component
   long point_uses = 0;
   /// The plan for `res` in the unknowns `unk` (slots of the point pool), from the cache or
-  /// made; null when the system is not well-determined (the caller analyses it whole).
-  PointPlan* point_plan(const std::vector<solver::ExprId>& res, const std::vector<int>& unk);
+  /// made; null when the system is not well-determined, with its Dulmage-Mendelsohn parts
+  /// (positions in res and unk, ascending, as solver::analyze_structure of the whole
+  /// system gives them) in `*parts`.
+  PointPlan* point_plan(const std::vector<solver::ExprId>& res, const std::vector<int>& unk,
+                        solver::StructureResult* parts);
+  /// One independent component as an instant's rounds meet it again and again (the same
+  /// residuals and unknowns each time another part of the instant changes): its slots,
+  /// renamed residuals and solver key when well-determined, its parts when not.
+  struct ComponentEntry {
+    bool well_determined = true;
+    std::vector<int> slots;  // as PointPlan::Part::slots
+    std::vector<solver::ExprId> renamed;
+    std::vector<int> solver_key;    // point_cache's key of the renamed component
+    solver::StructureResult parts;  // the Dulmage-Mendelsohn parts, local positions
+    long last_used = 0;
+  };
+  struct VectorHash {
+    size_t operator()(const std::vector<int>& v) const noexcept {
+      size_t h = v.size();
+      for (int x : v) h = (h ^ static_cast<size_t>(static_cast<unsigned>(x))) * 0x100000001b3ULL;
+      return h;
+    }
+  };
+  /// By the component's residual ids, -1, its unknowns' slots (global, not renamed).
+  std::unordered_map<std::vector<int>, ComponentEntry, VectorHash> component_cache;
+  ComponentEntry analyse_component(const std::vector<solver::ExprId>& res,
+                                   const std::vector<int>& members, const std::vector<int>& unk);
+  std::vector<int> slot_position;  // point_plan's scratch: slot -> position in unk, or -1
   /// Solves with a plan, component by component; on failure the result's equations are
   /// positions in the plan's residuals.
   static solver::PointSolveResult solve_plan(const PointPlan& plan, double* y, const double* yp,

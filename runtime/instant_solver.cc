@@ -28,25 +28,33 @@ solver::StructureResult structure_of(Vars&& vars, const std::vector<solver::Expr
 }  // namespace
 
 Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::ExprId>& res,
-                                                  const std::vector<int>& unk) {
+                                                  const std::vector<int>& unk,
+                                                  solver::StructureResult* parts) {
   std::vector<int> key = point_key(res, unk);
   if (auto it = point_plans.find(key); it != point_plans.end()) {
     it->second.last_used = ++point_uses;
     return &it->second;
   }
+  // Position of each unknown's slot in unk (-1: not an unknown), in a scratch array kept
+  // between calls and reset on the way out, so a call costs what its system costs.
+  size_t max_slot = 0;
+  for (int v : unk) max_slot = std::max(max_slot, static_cast<size_t>(v) + 1);
+  if (slot_position.size() < max_slot) slot_position.resize(max_slot, -1);
+  for (size_t j = 0; j < unk.size(); ++j)
+    slot_position[static_cast<size_t>(unk[j])] = static_cast<int>(j);
+  auto position_of = [&](int v) {
+    return static_cast<size_t>(v) < slot_position.size() ? slot_position[static_cast<size_t>(v)]
+                                                         : -1;
+  };
+  struct ResetPositions {
+    std::vector<int>& pos;
+    const std::vector<int>& unk;
+    ~ResetPositions() {
+      for (int v : unk) pos[static_cast<size_t>(v)] = -1;
+    }
+  } reset{slot_position, unk};
   // The components: equations joined by the unknowns they share (union-find over the
   // equations; an unknown links every equation that mentions it to the first one).
-  std::unordered_map<int, int> local;  // slot -> position in unk
-  for (size_t j = 0; j < unk.size(); ++j) local.emplace(unk[j], static_cast<int>(j));
-  std::vector<std::vector<int>> inc(res.size());    // positions in unk
-  std::vector<std::vector<int>> reads(res.size());  // every slot read
-  for (size_t e = 0; e < res.size(); ++e) {
-    reads[e] = point_vars(res[e]);
-    for (int v : reads[e]) {
-      auto it = local.find(v);
-      if (it != local.end()) inc[e].push_back(it->second);
-    }
-  }
   std::vector<int> parent(res.size());
   for (size_t e = 0; e < res.size(); ++e) parent[e] = static_cast<int>(e);
   auto find = [&](int e) {
@@ -58,24 +66,48 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
   };
   std::vector<int> first_eq(unk.size(), -1);
   for (size_t e = 0; e < res.size(); ++e) {
-    for (int j : inc[e]) {
+    for (int v : point_vars(res[e])) {
+      int j = position_of(v);
+      if (j < 0) continue;
       int& f = first_eq[static_cast<size_t>(j)];
       if (f < 0) {
         f = static_cast<int>(e);
         continue;
       }
       int a = find(f), b = find(static_cast<int>(e));
+      // The root of a component is its first equation.
       if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
     }
   }
   // Components in the order of their first equation; equations and unknowns keep their
   // order within each.
-  std::map<int, std::pair<std::vector<int>, std::vector<int>>> comps;  // root -> eqs, unk
-  for (size_t e = 0; e < res.size(); ++e)
-    comps[find(static_cast<int>(e))].first.push_back(static_cast<int>(e));
+  struct Comp {
+    std::vector<int> eqs;
+    std::vector<int> unk;  // slots
+  };
+  std::vector<Comp> comps;
+  std::vector<int> comp_of(res.size(), -1);  // by root
+  for (size_t e = 0; e < res.size(); ++e) {
+    int r = find(static_cast<int>(e));
+    if (comp_of[static_cast<size_t>(r)] < 0) {
+      comp_of[static_cast<size_t>(r)] = static_cast<int>(comps.size());
+      comps.emplace_back();
+    }
+    comps[static_cast<size_t>(comp_of[static_cast<size_t>(r)])].eqs.push_back(static_cast<int>(e));
+  }
+  // The Dulmage-Mendelsohn parts of the whole system are the union of its components'
+  // (alternating paths never leave a component), so they are collected component by
+  // component, each analysed once and remembered (component_cache).
+  solver::StructureResult whole;
+  bool well_determined = true;
   for (size_t j = 0; j < unk.size(); ++j) {
-    if (first_eq[j] < 0) return nullptr;  // an unknown no equation mentions
-    comps[find(first_eq[j])].second.push_back(unk[j]);
+    if (first_eq[j] < 0) {  // an unknown no equation mentions
+      whole.underdetermined_variables.push_back(static_cast<int>(j));
+      well_determined = false;
+      continue;
+    }
+    comps[static_cast<size_t>(comp_of[static_cast<size_t>(find(first_eq[j]))])].unk.push_back(
+        unk[j]);
   }
   PointPlan plan;
   struct Missing {
@@ -84,46 +116,54 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
     std::vector<solver::ExprId> residuals;  // renamed
   };
   std::vector<Missing> missing;
-  for (auto& [root, c] : comps) {
+  for (auto& c : comps) {
+    // A component is known by its residuals and unknowns (what it reads follows).
+    std::vector<int> gkey;
+    gkey.reserve(c.eqs.size() + 1 + c.unk.size());
+    for (int e : c.eqs) gkey.push_back(res[static_cast<size_t>(e)].index);
+    gkey.push_back(-1);
+    gkey.insert(gkey.end(), c.unk.begin(), c.unk.end());
+    auto found = component_cache.find(gkey);
+    if (found == component_cache.end()) {
+      found = component_cache.emplace(std::move(gkey), analyse_component(res, c.eqs, c.unk)).first;
+    }
+    ComponentEntry& entry = found->second;
+    entry.last_used = ++point_uses;
+    if (!entry.well_determined) {
+      well_determined = false;
+      const auto& dm = entry.parts;
+      for (int k : dm.overdetermined_equations)
+        whole.overdetermined_equations.push_back(c.eqs[static_cast<size_t>(k)]);
+      for (int k : dm.underdetermined_equations)
+        whole.underdetermined_equations.push_back(c.eqs[static_cast<size_t>(k)]);
+      for (int j : dm.overdetermined_variables)
+        whole.overdetermined_variables.push_back(position_of(c.unk[static_cast<size_t>(j)]));
+      for (int j : dm.underdetermined_variables)
+        whole.underdetermined_variables.push_back(position_of(c.unk[static_cast<size_t>(j)]));
+      continue;
+    }
+    if (!well_determined) continue;  // no plan will be made: skip the solvers
     PointPlan::Part part;
-    part.equations = c.first;
-    // The component renamed: its unknowns to slots 0 .., then what else it reads.
-    part.slots = c.second;
-    part.unknowns = c.second.size();
-    std::set<int> known;
-    for (int e : c.first) {
-      for (int v : reads[static_cast<size_t>(e)]) {
-        if (!local.count(v)) known.insert(v);
-      }
-    }
-    part.slots.insert(part.slots.end(), known.begin(), known.end());
-    std::unordered_map<int, int> renamed;
-    for (size_t j = 0; j < part.slots.size(); ++j)
-      renamed.emplace(part.slots[j], static_cast<int>(j));
-    std::vector<solver::ExprId> cres;
-    for (int e : c.first) {
-      cres.push_back(
-          solver::map_leaves(point_pool, res[static_cast<size_t>(e)], [&](solver::ExprId leaf) {
-            const solver::Node& nd = point_pool.node(leaf);
-            if (nd.op != solver::Op::kVar) return leaf;
-            return point_pool.var(renamed.at(nd.aux));
-          }));
-    }
-    std::vector<int> own(part.unknowns);
-    for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
-    std::vector<int> ckey = point_key(cres, own);
-    if (auto it = point_cache.find(ckey); it != point_cache.end()) {
+    part.equations = c.eqs;
+    part.slots = entry.slots;
+    part.unknowns = c.unk.size();
+    if (auto it = point_cache.find(entry.solver_key); it != point_cache.end()) {
       it->second.last_used = ++point_uses;
       part.solver = it->second.solver;
     } else {
-      if (!structure_of(
-               [this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); }, cres,
-               own)
-               .well_determined())
-        return nullptr;
-      missing.push_back({std::move(ckey), plan.parts.size(), cres});
+      missing.push_back({entry.solver_key, plan.parts.size(), entry.renamed});
     }
     plan.parts.push_back(std::move(part));
+  }
+  if (!well_determined) {
+    for (auto* v : {&whole.overdetermined_equations, &whole.overdetermined_variables,
+                    &whole.underdetermined_equations, &whole.underdetermined_variables})
+      std::sort(v->begin(), v->end());
+    if (parts != nullptr) *parts = std::move(whole);
+    evict_least_recent(
+        component_cache, kMaxCachedComponents, [](const auto& e) { return e.second.last_used; },
+        [](const auto&) {});
+    return nullptr;
   }
   for (auto& [ckey, k, cres] : missing) {
     auto& part = plan.parts[k];
@@ -147,8 +187,59 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
   evict_least_recent(
       point_plans, kMaxCachedPointSolvers, [](const auto& e) { return e.second.last_used; },
       [](const auto&) {});
+  evict_least_recent(
+      component_cache, kMaxCachedComponents, [](const auto& e) { return e.second.last_used; },
+      [](const auto&) {});
   plan.last_used = ++point_uses;
   return &point_plans.emplace(std::move(key), std::move(plan)).first->second;
+}
+
+Engine::Impl::ComponentEntry Engine::Impl::analyse_component(const std::vector<solver::ExprId>& res,
+                                                             const std::vector<int>& members,
+                                                             const std::vector<int>& unk) {
+  ComponentEntry entry;
+  // The component renamed: its unknowns to slots 0 .., then what else it reads.
+  entry.slots = unk;
+  std::vector<int> known;
+  for (int e : members) {
+    for (int v : point_vars(res[static_cast<size_t>(e)])) known.push_back(v);
+  }
+  std::sort(known.begin(), known.end());
+  known.erase(std::unique(known.begin(), known.end()), known.end());
+  std::vector<int> sorted_unk = unk;
+  std::sort(sorted_unk.begin(), sorted_unk.end());
+  for (int v : known) {
+    if (!std::binary_search(sorted_unk.begin(), sorted_unk.end(), v)) entry.slots.push_back(v);
+  }
+  std::unordered_map<int, int> renamed;
+  for (size_t j = 0; j < entry.slots.size(); ++j)
+    renamed.emplace(entry.slots[j], static_cast<int>(j));
+  for (int e : members) {
+    entry.renamed.push_back(
+        solver::map_leaves(point_pool, res[static_cast<size_t>(e)], [&](solver::ExprId leaf) {
+          const solver::Node& nd = point_pool.node(leaf);
+          if (nd.op != solver::Op::kVar) return leaf;
+          return point_pool.var(renamed.at(nd.aux));
+        }));
+  }
+  std::vector<int> own(unk.size());
+  for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
+  entry.solver_key = point_key(entry.renamed, own);
+  if (point_cache.count(entry.solver_key) == 0) {
+    entry.parts =
+        structure_of([this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); },
+                     entry.renamed, own);
+    entry.well_determined = entry.parts.well_determined();
+    // Only the parts are needed: the matching and blocks are the solver's business.
+    entry.parts.variable_of_equation.clear();
+    entry.parts.equation_of_variable.clear();
+    entry.parts.blocks.clear();
+  }
+  if (!entry.well_determined) {
+    entry.renamed.clear();
+    entry.solver_key.clear();
+  }
+  return entry;
 }
 
 solver::PointSolveResult Engine::Impl::solve_plan(const PointPlan& plan, double* y,
@@ -219,8 +310,8 @@ void Engine::Impl::solve_reals() {
   values_left_to_interval = false;
   size_t n = nvars();
   std::vector<solver::ExprId> res;
-  std::vector<int> eq_of;  // res index -> eqs index
-  std::vector<std::set<int>> mentions;
+  std::vector<int> eq_of;                  // res index -> eqs index
+  std::vector<std::vector<int>> mentions;  // the slots each reads, ascending
   for (size_t k = 0; k < eqs.size(); ++k) {
     const auto& q = eqs[k];
     solver::ExprId r;
@@ -232,7 +323,7 @@ void Engine::Impl::solve_reals() {
     res.push_back(r);
     eq_of.push_back(static_cast<int>(k));
     const auto& inc = point_vars(r);
-    mentions.emplace_back(inc.begin(), inc.end());
+    mentions.push_back(inc);
   }
   told_now.assign(n, false);
   undetermined_now.assign(n, false);
@@ -241,23 +332,31 @@ void Engine::Impl::solve_reals() {
       if (static_cast<size_t>(sl) < n) told_now[static_cast<size_t>(sl)] = true;
     }
   }
-  std::set<int> unknown;
-  std::set<int> fixed_candidates;
-  for (const auto& m : mentions) {
-    for (int s : m) {
-      if (static_cast<size_t>(s) >= n) {
-        unknown.insert(s);  // a derivative
-        continue;
-      }
-      const Variable& v = model.vars[static_cast<size_t>(s)];
-      if (v.type == lang::TypeKind::kBool) continue;  // bools are set by bool tells
-      if (v.discrete || v.has_derivative) {
-        fixed_candidates.insert(s);
-      } else {
-        unknown.insert(s);
+  // Each slot once (a flag per slot), then the unknowns as one sorted set.
+  std::vector<int> unknown_slots;
+  std::vector<char> fixed_candidate(2 * n, 0);  // by slot
+  {
+    std::vector<char> seen(2 * n, 0);
+    for (const auto& m : mentions) {
+      for (int s : m) {
+        if (seen[static_cast<size_t>(s)]) continue;
+        seen[static_cast<size_t>(s)] = 1;
+        if (static_cast<size_t>(s) >= n) {
+          unknown_slots.push_back(s);  // a derivative
+          continue;
+        }
+        const Variable& v = model.vars[static_cast<size_t>(s)];
+        if (v.type == lang::TypeKind::kBool) continue;  // bools are set by bool tells
+        if (v.discrete || v.has_derivative) {
+          fixed_candidate[static_cast<size_t>(s)] = 1;
+        } else {
+          unknown_slots.push_back(s);
+        }
       }
     }
   }
+  std::sort(unknown_slots.begin(), unknown_slots.end());
+  std::set<int> unknown(unknown_slots.begin(), unknown_slots.end());
   auto to_eqs = [&](const std::vector<int>& local) {
     std::vector<int> v;
     for (int k : local) v.push_back(eq_of[static_cast<size_t>(k)]);
@@ -273,12 +372,12 @@ void Engine::Impl::solve_reals() {
   auto filter = [&](const std::function<bool(int)>& keep) {
     std::vector<solver::ExprId> res2;
     std::vector<int> eq2;
-    std::vector<std::set<int>> men2;
+    std::vector<std::vector<int>> men2;
     for (size_t k = 0; k < res.size(); ++k) {
       if (!keep(static_cast<int>(k))) continue;
       res2.push_back(res[k]);
       eq2.push_back(eq_of[k]);
-      men2.push_back(mentions[k]);
+      men2.push_back(std::move(mentions[k]));
     }
     res = std::move(res2);
     eq_of = std::move(eq2);
@@ -302,10 +401,9 @@ void Engine::Impl::solve_reals() {
     // well-determined system gets its plan (cached: residuals read prev(x) as parameters,
     // so a recurring instant structure finds its solvers here), and an over- or
     // under-determined one frees held variables or sets equations aside and tries again.
-    PointPlan* plan = point_plan(res, unk);
+    solver::StructureResult sr;
+    PointPlan* plan = point_plan(res, unk, &sr);
     if (plan == nullptr) {
-      const solver::StructureResult sr = structure_of(
-          [this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); }, res, unk);
       if (sr.well_determined()) {
         throw std::logic_error("solve_reals: a well-determined system without a plan");
       } else {
@@ -356,7 +454,7 @@ void Engine::Impl::solve_reals() {
           for (int k : sr.overdetermined_equations) {
             int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
             for (int sl : mentions[static_cast<size_t>(k)]) {
-              if (!fixed_candidates.count(sl) || unknown.count(sl)) continue;
+              if (!fixed_candidate[static_cast<size_t>(sl)] || unknown.count(sl)) continue;
               auto& bucket = sl >= first_fresh ? fresh : (sl == l ? lhs : other);
               auto& seen = sl >= first_fresh ? in_fresh : (sl == l ? in_lhs : in_other);
               if (seen.insert(sl).second) bucket.push_back(sl);

@@ -145,7 +145,7 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
   }
   if (algebraic.empty()) return;
   std::vector<int> unk(unknown.begin(), unknown.end());
-  const PointPlan* plan = point_plan(res, unk);
+  const PointPlan* plan = point_plan(res, unk, nullptr);
   if (plan == nullptr) return;  // not square here: IDA's repair will say what is wrong
   const double h = 1e-7 * (1.0 + std::abs(t));
   std::vector<double> y0(2 * n), y1(2 * n), left(n);
