@@ -220,6 +220,17 @@ constexpr size_t kMaxCachedIncidences = size_t{1} << 15;
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
 
+// Hash of a cache key made of ints (point_key and the like): FNV-1a over the values. The
+// caches used std::map before, whose comparisons walk the long common prefixes that the
+// keys of successive instants share (the same first equations), many times per look-up.
+struct VectorHash {
+  size_t operator()(const std::vector<int>& v) const noexcept {
+    size_t h = 0xcbf29ce484222325ULL ^ v.size();
+    for (int x : v) h = (h ^ static_cast<size_t>(static_cast<unsigned>(x))) * 0x100000001b3ULL;
+    return h;
+  }
+};
+
 struct Engine::Impl {
   Model& model;
   const NativeRegistry& natives;
@@ -264,8 +275,9 @@ struct Engine::Impl {
     std::shared_ptr<solver::PointSolver> solver;
     long last_used = 0;
   };
-  std::map<std::vector<int>, PointPlan> point_plans;          // by point_key of the whole system
-  std::map<std::vector<int>, CachedPointSolver> point_cache;  // by point_key of a component
+  // By point_key of the whole system, and of a component.
+  std::unordered_map<std::vector<int>, PointPlan, VectorHash> point_plans;
+  std::unordered_map<std::vector<int>, CachedPointSolver, VectorHash> point_cache;
   long point_uses = 0;
   /// The plan for `res` in the unknowns `unk` (slots of the point pool), from the cache or
   /// made; null when the system is not well-determined, with its Dulmage-Mendelsohn parts
@@ -283,13 +295,6 @@ struct Engine::Impl {
     std::vector<int> solver_key;    // point_cache's key of the renamed component
     solver::StructureResult parts;  // the Dulmage-Mendelsohn parts, local positions
     long last_used = 0;
-  };
-  struct VectorHash {
-    size_t operator()(const std::vector<int>& v) const noexcept {
-      size_t h = v.size();
-      for (int x : v) h = (h ^ static_cast<size_t>(static_cast<unsigned>(x))) * 0x100000001b3ULL;
-      return h;
-    }
   };
   /// By the component's residual ids, -1, its unknowns' slots (global, not renamed).
   std::unordered_map<std::vector<int>, ComponentEntry, VectorHash> component_cache;
@@ -318,7 +323,7 @@ struct Engine::Impl {
     std::vector<int> kept;  // positions of the equations kept
     std::set<int> unknown;
   };
-  std::map<std::vector<int>, Decision> decisions;
+  std::unordered_map<std::vector<int>, Decision, VectorHash> decisions;
 
   struct Mode {
     std::unique_ptr<solver::ExprPool> pool;
@@ -515,6 +520,7 @@ struct Engine::Impl {
   std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
 
   const std::pair<bool, std::set<int>>& tells_of(const Node* body, const EnvPtr& env);
+  struct Reach;  // point_phase.cc: what an agent's firing can reach at this instant
 
   // The bodies that could still run at this instant, and what they could tell: the asks,
   // defaults and watchers whose guards allow them to fire now, closed over those whose

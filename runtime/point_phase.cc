@@ -1,6 +1,8 @@
 // The point phase: one attempt at an instant to its fixed point, what the bodies still
 // pending could tell (settledness of guards), and the search over the defaults' choices
 // (Default cc) that replays the instant from a snapshot; the instant for edges at t+.
+#include <optional>
+
 #include "runtime/engine_impl.h"
 
 namespace hcc::runtime {
@@ -163,6 +165,149 @@ bool Engine::Impl::can_default() {
   return false;
 }
 
+// Which variables an agent's firing can reach at this instant: a union-find over the
+// variables, joining those of each equation, each bool tell (the bool and what its value
+// reads), and each pending body (its guard's reads and what it may tell). Once an agent
+// fires, the variables its expansion mentions are joined and remembered (`anchors`). A
+// guard that reads nothing joined to an anchor is judged the same before the re-solve as
+// after it (its variables lie in components the firing does not touch), so it may fire in
+// the same pass: ten rovers' commands at one instant fire together instead of one re-solve
+// each. Anything whose variables cannot be known (`ok` false) stops the batch.
+struct Engine::Impl::Reach {
+  Impl& impl;
+  std::vector<int> parent;
+  std::vector<int> anchors;
+  bool ok = true;
+  // Sizes of the instant's lists before a firing: what it added comes after.
+  struct Mark {
+    size_t eqs, bools, asks, watchers, calls;
+  };
+  explicit Reach(Impl& i) : impl(i) {}
+  int find(int v) {
+    if (static_cast<size_t>(v) >= parent.size()) {
+      size_t old = parent.size();
+      parent.resize(static_cast<size_t>(v) + 1);
+      for (size_t k = old; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
+    }
+    while (parent[static_cast<size_t>(v)] != v) {
+      parent[static_cast<size_t>(v)] = parent[static_cast<size_t>(parent[static_cast<size_t>(v)])];
+      v = parent[static_cast<size_t>(v)];
+    }
+    return v;
+  }
+  // Joins all of `vars`; the first of them, or -1.
+  int join(const std::set<int>& vars) {
+    int first = -1;
+    for (int v : vars) {
+      if (first < 0) {
+        first = v;
+        continue;
+      }
+      int a = find(first), b = find(v);
+      if (a != b) parent[static_cast<size_t>(a)] = b;
+    }
+    return first;
+  }
+  void reads(const Expr& e, const Env& env, std::set<int>& out) {
+    if (!impl.mentioned_vars(e, env, out)) ok = false;
+  }
+  void tells(const Node* body, const EnvPtr& env, std::set<int>& out) {
+    if (body == nullptr) return;
+    const auto& [known, vars] = impl.tells_of(body, env);
+    if (!known) ok = false;
+    out.insert(vars.begin(), vars.end());
+  }
+  void of_equation(const Equation& q, std::set<int>& out) {
+    if (q.init_var >= 0) out.insert(q.init_var);
+    reads(*q.expr, *q.env, out);
+  }
+  void of_bool(const BoolTell& b, std::set<int>& out) {
+    out.insert(b.var);
+    if (b.value != nullptr) reads(*b.value, *b.env, out);
+  }
+  void of_ask(const Ask& a, std::set<int>& out) {
+    reads(*a.node->expr, *a.env, out);
+    tells(a.node->body.get(), a.env, out);
+    tells(a.node->else_body.get(), a.env, out);
+  }
+  void of_watcher(const Watcher& w, std::set<int>& out) {
+    reads(*w.cond, *w.env, out);
+    if (w.kind != Watcher::kWatching) tells(w.body, w.env, out);
+  }
+  // Everything of this instant as it stands.
+  void build() {
+    for (const auto& q : impl.eqs) {
+      std::set<int> v;
+      of_equation(q, v);
+      join(v);
+    }
+    for (const auto& b : impl.bools) {
+      std::set<int> v;
+      of_bool(b, v);
+      join(v);
+    }
+    for (const auto& a : impl.asks) {
+      if (a.fired || a.default_fired) continue;
+      std::set<int> v;
+      of_ask(a, v);
+      join(v);
+    }
+    for (const auto& w : impl.watchers) {
+      if (w.done || !alive(w.scope)) continue;
+      std::set<int> v;
+      of_watcher(w, v);
+      join(v);
+    }
+  }
+  Mark mark() const {
+    return {impl.eqs.size(), impl.bools.size(), impl.asks.size(), impl.watchers.size(),
+            impl.calls.size()};
+  }
+  // After a firing: `guard` (read in env) and what the expansion since `m` added. The calls
+  // it made fire now when they read nothing a firing of this pass reached (their arguments
+  // are values taken when they fire: constants, or variables the pass leaves alone), so
+  // that what they add is known too; otherwise the batch stops (the next pass fires them
+  // after a re-solve, as always).
+  void fired(const Mark& m, const Expr& guard, const Env& env) {
+    join_added(m, guard, env);
+    for (size_t k = m.calls; k < impl.calls.size() && ok; ++k) {
+      if (impl.calls[k].done) continue;
+      if (!untouched(*impl.calls[k].expr, *impl.calls[k].env)) {
+        ok = false;
+        break;
+      }
+      Mark before = mark();
+      impl.calls[k].done = true;
+      Call copy = impl.calls[k];
+      impl.fire_call(copy);
+      join_added(before, *copy.expr, *copy.env);  // its own calls come after, in this loop
+    }
+  }
+  void join_added(const Mark& m, const Expr& guard, const Env& env) {
+    std::set<int> v;
+    reads(guard, env, v);
+    for (size_t k = m.eqs; k < impl.eqs.size(); ++k) of_equation(impl.eqs[k], v);
+    for (size_t k = m.bools; k < impl.bools.size(); ++k) of_bool(impl.bools[k], v);
+    for (size_t k = m.asks; k < impl.asks.size(); ++k) of_ask(impl.asks[k], v);
+    for (size_t k = m.watchers; k < impl.watchers.size(); ++k) of_watcher(impl.watchers[k], v);
+    int a = join(v);
+    if (a >= 0) anchors.push_back(a);
+  }
+  // Whether a guard reads nothing a firing of this pass reached.
+  bool untouched(const Expr& guard, const Env& env) {
+    if (!ok) return false;
+    std::set<int> v;
+    reads(guard, env, v);
+    if (!ok) return false;
+    std::set<int> roots;
+    for (int a : anchors) roots.insert(find(a));
+    for (int x : v) {
+      if (roots.count(find(x))) return false;
+    }
+    return true;
+  }
+};
+
 void Engine::Impl::attempt_instant(const std::vector<Job>& due,
                                    const std::vector<Equation>& extra) {
   tells_cache.clear();
@@ -239,6 +384,38 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
       }
       return false;
     };
+    // Firings in the first pass after the first one: only guards no earlier firing of the
+    // pass reached (Reach), among the agents there were before it.
+    std::optional<Reach> reach;
+    Reach::Mark first_mark{};
+    const Expr* first_guard = nullptr;
+    const Env* first_env = nullptr;
+    const size_t asks_before = asks.size(), watchers_before = watchers.size();
+    auto may_go_on = [&](size_t i, size_t before) {
+      return !progress || (pass == 0 && i < before && (!reach || reach->ok));
+    };
+    // Whether a guard may fire now: always for the first firing; after it, when untouched.
+    auto independent = [&](const Expr& g, const Env& env) {
+      if (!progress) return true;
+      if (!reach) {
+        reach.emplace(*this);
+        reach->build();
+        reach->fired(first_mark, *first_guard, *first_env);
+      }
+      return reach->untouched(g, env);
+    };
+    auto before_firing = [&](const Expr& g, const Env& env) {
+      if (!progress) {
+        first_mark = {eqs.size(), bools.size(), asks.size(), watchers.size(), calls.size()};
+        first_guard = &g;
+        first_env = &env;
+      }
+      return reach ? reach->mark() : Reach::Mark{};
+    };
+    auto after_firing = [&](const Reach::Mark& m, const Expr& g, const Env& env) {
+      if (reach) reach->fired(m, g, env);
+      progress = true;
+    };
     for (; pass < 3 && !progress; ++pass) {
       bool settled_only = pass < 2;
       if (pass == 1) pending = pending_tells(true);
@@ -256,7 +433,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
             holding.push_back({w.body, w.cond, w.env, false});
         }
       }
-      for (size_t i = 0; i < asks.size() && !progress; ++i) {
+      for (size_t i = 0; i < asks.size() && may_go_on(i, asks_before); ++i) {
         poll_interrupt();  // judging a guard's settledness walks every pending body
         if (asks[i].fired || asks[i].default_fired || asks[i].node->kind == NodeKind::kUnless)
           continue;
@@ -269,13 +446,16 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         if (pass == 2 && !decide_order(asks[i].node->expr.get(),
                                        may_wait(asks[i].node->expr.get(), asks[i].env)))
           continue;
-        asks[i].fired = true;
-        recent_guards.push_back(asks[i].node->expr->range);
         Ask copy = asks[i];
+        if (!independent(*copy.node->expr, *copy.env)) continue;
+        auto m = before_firing(*copy.node->expr, *copy.env);
+        asks[i].fired = true;
+        recent_guards.push_back(copy.node->expr->range);
         expand({copy.node->body.get(), copy.env, copy.scope});
-        progress = true;  // re-solve before judging the next guard: this body may change it
+        // Re-solve before judging the next guard this body may change.
+        after_firing(m, *copy.node->expr, *copy.env);
       }
-      for (size_t i = 0; i < watchers.size() && !progress; ++i) {
+      for (size_t i = 0; i < watchers.size() && may_go_on(i, watchers_before); ++i) {
         poll_interrupt();
         Watcher& w = watchers[i];
         if (w.kind == Watcher::kWatching || w.done || w.fired_now || !alive(w.scope)) continue;
@@ -285,35 +465,48 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         if (settled_only && !w.pending && !settled_here(*w.cond, w.env, {w.body, nullptr}))
           continue;
         if (pass == 2 && !decide_order(w.cond, may_wait(w.cond, w.env))) continue;
-        w.pending = false;
-        w.fired_now = true;
-        if (w.kind == Watcher::kWhen) w.done = true;
-        recent_guards.push_back(w.cond->range);
-        Job body{w.body, w.env, w.scope};
+        const Expr* cond = w.cond;
+        EnvPtr env = w.env;
+        // A pending watcher (its edge came with the last instant) is judged on no values.
+        if (w.pending && progress) continue;
+        // (independent may fire calls, which may add watchers: `w` is taken again after.)
+        if (!w.pending && !independent(*cond, *env)) continue;
+        auto m = before_firing(*cond, *env);
+        Watcher& fw = watchers[i];
+        fw.pending = false;
+        fw.fired_now = true;
+        if (fw.kind == Watcher::kWhen) fw.done = true;
+        recent_guards.push_back(cond->range);
+        Job body{fw.body, fw.env, fw.scope};
         expand(body);
-        progress = true;
+        after_firing(m, *cond, *env);
       }
       if (pass == 0 && !progress && can_default()) break;  // defaults first
     }
     if (progress) continue;
-    for (size_t i = 0; i < asks.size(); ++i) {
+    // Defaults one at a time, then back to the asks; after the first, others whose guards
+    // it cannot reach (as above) in the same round.
+    pass = 0;
+    const size_t defaults_before = asks.size();
+    for (size_t i = 0; i < asks.size() && may_go_on(i, defaults_before); ++i) {
       Ask& a = asks[i];
       bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
       if (!has_default || a.fired || a.default_fired || a.skipped) continue;
       auto c = ctx();
       if (!eval_bool(*a.node->expr, *a.env, c)) {
-        if (!decide_default(a)) {
-          a.skipped = true;  // assumed to hold at quiescence (checked below)
+        Ask copy = a;
+        if (!independent(*copy.node->expr, *copy.env)) continue;
+        if (!decide_default(copy)) {
+          asks[i].skipped = true;  // assumed to hold at quiescence (checked below)
           progress = true;
           break;
         }
-        a.default_fired = true;
-        const Node* body =
-            a.node->kind == NodeKind::kUnless ? a.node->body.get() : a.node->else_body.get();
-        Ask copy = a;
+        auto m = before_firing(*copy.node->expr, *copy.env);
+        asks[i].default_fired = true;
+        const Node* body = copy.node->kind == NodeKind::kUnless ? copy.node->body.get()
+                                                                : copy.node->else_body.get();
         expand({body, copy.env, copy.scope});
-        progress = true;
-        break;  // one default at a time, then back to the asks
+        after_firing(m, *copy.node->expr, *copy.env);
       }
     }
     if (!progress) break;
