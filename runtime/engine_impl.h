@@ -521,6 +521,10 @@ struct Engine::Impl {
 
   const std::pair<bool, std::set<int>>& tells_of(const Node* body, const EnvPtr& env);
   struct Reach;  // point_phase.cc: what an agent's firing can reach at this instant
+  // The components of the instant's last solve (solve_reals): the variables each solved,
+  // and the components that mention each variable (as an unknown or a value read).
+  std::vector<std::vector<int>> solved_unknowns;
+  std::unordered_map<int, std::vector<int>> components_mentioning;
 
   // The bodies that could still run at this instant, and what they could tell: the asks,
   // defaults and watchers whose guards allow them to fire now, closed over those whose

@@ -307,6 +307,8 @@ int Engine::Impl::lhs_var(const Equation& q) {
 
 void Engine::Impl::solve_reals() {
   incomplete.reset();
+  solved_unknowns.clear();
+  components_mentioning.clear();
   values_left_to_interval = false;
   size_t n = nvars();
   std::vector<solver::ExprId> res;
@@ -605,6 +607,21 @@ void Engine::Impl::solve_reals() {
       } else {
         model.vars[static_cast<size_t>(s)].value = v;
       }
+    }
+    // What each solved component reads and solves, for the settledness of guards
+    // (pending_tells: a body that tells a variable a component mentions may change every
+    // unknown of it).
+    for (const auto& part : plan->parts) {
+      const int c = static_cast<int>(solved_unknowns.size());
+      std::vector<int> solved;
+      for (size_t j = 0; j < part.slots.size(); ++j) {
+        const auto s = static_cast<size_t>(part.slots[j]);
+        const int v = static_cast<int>(s >= n ? s - n : s);
+        if (j < part.unknowns) solved.push_back(v);
+        auto& m = components_mentioning[v];
+        if (m.empty() || m.back() != c) m.push_back(c);
+      }
+      solved_unknowns.push_back(std::move(solved));
     }
     return;
   }

@@ -92,9 +92,43 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     }
     return grew_any;
   };
-  through_bool_tells();
+  // A body that tells a variable a solved component mentions may change every unknown of
+  // that component (with y = 2 x, telling x changes y): it could tell those as well.
+  auto through_components = [&] {
+    bool grew_any = false;
+    std::vector<std::pair<int, std::vector<const Node*>>> now(p.by_var.begin(), p.by_var.end());
+    for (const auto& [w, bodies] : now) {
+      auto it = components_mentioning.find(w);
+      if (it == components_mentioning.end()) continue;
+      for (int c : it->second) {
+        for (int u : solved_unknowns[static_cast<size_t>(c)]) {
+          if (u == w) continue;
+          auto& dst = p.by_var[u];
+          for (const Node* body : bodies) {
+            if (std::find(dst.begin(), dst.end(), body) == dst.end()) {
+              dst.push_back(body);
+              grew_any = true;
+            }
+          }
+          told.insert(u);
+        }
+      }
+    }
+    return grew_any;
+  };
+  auto through_values = [&] {
+    bool grew_any = false;
+    for (bool more = true; more;) {
+      bool by_components = through_components();
+      bool by_bools = through_bool_tells();
+      more = by_components || by_bools;
+      grew_any = grew_any || more;
+    }
+    return grew_any;
+  };
+  through_values();
   for (bool grew = !ready_only; grew;) {
-    grew = through_bool_tells();
+    grew = through_values();
     for (size_t k = 0; k < cands.size(); ++k) {
       poll_interrupt();
       if (added[k]) continue;
