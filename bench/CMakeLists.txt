@@ -44,7 +44,7 @@ endif()
 # The rocker-bogie configuration kinematics (bench/kinematics.cc): solves per second and
 # Newton iterations on rough terrain, with the engine's point solver on a real vehicle
 # model (bench/models/kinematics); `bench/kinematics_run BUILD_DIR` runs it, and a CI smoke
-# test (tests/cli) checks its residuals and iteration counts.
+# test (below) checks its residuals and iteration counts.
 add_executable(bench_kinematics kinematics.cc)
 target_link_libraries(bench_kinematics PRIVATE hcc_cli)
 set_target_properties(bench_kinematics PROPERTIES OUTPUT_NAME kinematics)
@@ -53,7 +53,7 @@ hcc_warnings(bench_kinematics)
 # contact forms, warm and cold: every residual within 1e-9, PointSolver = NewtonBlock, the
 # engine's own solve of the model equal at 3 poses, a configuration within the linkage's
 # limits at every pose (these paths have one everywhere), and no solve over 8 Newton
-# iterations (ROAMS' "few iterations"; measured: at most 5).
+# iterations (ROAMS' "few iterations"; measured: at most 4).
 if(HCC_BUILD_TESTS)
   foreach(terrain rocky7_bumps rocky7_craters)
     add_test(NAME bench/kinematics_${terrain}

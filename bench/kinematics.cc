@@ -205,8 +205,8 @@ Region read_region(const hcc::runtime::Model& m) {
 // Unknown slots: 0 z, 1 roll, 2 pitch, 3 rocker_l, 4 rocker_r, 5 bogie_l, 6 bogie_r, and in
 // form (b) 7 + w the rim angle u of wheel w (FL FR ML MR RL RR). Parameters: 0 x, 1 y,
 // 2 heading.
-constexpr int kZ = 0, kRoll = 1, kPitch = 2, kRockerL = 3, kRockerR = 4, kBogieL = 5,
-              kBogieR = 6, kU0 = 7;
+constexpr int kZ = 0, kRoll = 1, kPitch = 2, kRockerL = 3, kRockerR = 4, kBogieL = 5, kBogieR = 6,
+              kU0 = 7;
 
 struct System {
   ExprPool pool;
@@ -224,9 +224,9 @@ std::unique_ptr<System> build_system(const Vehicle& v) {
   auto sin = [&](ExprId a) { return p.unary(Op::kSin, a); };
   auto cos = [&](ExprId a) { return p.unary(Op::kCos, a); };
   auto reg = [&](const std::string& name, const hcc::runtime::NativeFunction* f) {
-    return p.register_function(hcc::solver::NativeFunction{
-        v.terrain_path + "." + name, static_cast<int>(f->arity()), f->value, f->gradient,
-        f->pieces});
+    return p.register_function(hcc::solver::NativeFunction{v.terrain_path + "." + name,
+                                                           static_cast<int>(f->arity()), f->value,
+                                                           f->gradient, f->pieces});
   };
   const int fh = reg("height", v.height), fdx = reg("dzdx", v.dzdx), fdy = reg("dzdy", v.dzdy);
   auto call = [&](int f, ExprId a, ExprId b) {
@@ -235,8 +235,7 @@ std::unique_ptr<System> build_system(const Vehicle& v) {
   };
   const ExprId x = p.param(0), y = p.param(1), heading = p.param(2);
   const ExprId z = p.var(kZ), roll = p.var(kRoll), pitch = p.var(kPitch);
-  const ExprId rl = p.var(kRockerL), rr = p.var(kRockerR), bl = p.var(kBogieL),
-               br = p.var(kBogieR);
+  const ExprId rl = p.var(kRockerL), rr = p.var(kRockerR), bl = p.var(kBogieL), br = p.var(kBogieR);
   // the chassis axes f = R e1, l = R e2, k = R e3
   const ExprId ch = cos(heading), sh = sin(heading);
   const ExprId cp = cos(pitch), sp = sin(pitch), cr = cos(roll), sr = sin(roll);
@@ -247,7 +246,9 @@ std::unique_ptr<System> build_system(const Vehicle& v) {
                                 sub(mul(mul(cr, sp), sh), mul(sr, ch)), mul(cr, cp)};
   const std::array<ExprId, 3> O{x, y, z};
   // rot_x, rot_z: the rotation by a about e2 of (dx, dz)
-  auto rot_x = [&](ExprId a, ExprId dx, ExprId dz) { return add(mul(dx, cos(a)), mul(dz, sin(a))); };
+  auto rot_x = [&](ExprId a, ExprId dx, ExprId dz) {
+    return add(mul(dx, cos(a)), mul(dz, sin(a)));
+  };
   auto rot_z = [&](ExprId a, ExprId dx, ExprId dz) {
     return add(p.neg(mul(dx, sin(a))), mul(dz, cos(a)));
   };
@@ -289,8 +290,7 @@ std::unique_ptr<System> build_system(const Vehicle& v) {
       std::array<ExprId, 3> S;
       for (int i = 0; i < 3; ++i) {
         const auto ii = static_cast<size_t>(i);
-        S[ii] = add(hub[ii],
-                    mul(k(v.wheel_radius), sub(mul(su, F[ii]), mul(cu, K[ii]))));
+        S[ii] = add(hub[ii], mul(k(v.wheel_radius), sub(mul(su, F[ii]), mul(cu, K[ii]))));
       }
       s->equations.push_back(sub(S[2], call(fh, S[0], S[1])));
       const ExprId gx = call(fdx, S[0], S[1]), gy = call(fdy, S[0], S[1]);
@@ -470,15 +470,14 @@ class FirstRow : public hcc::runtime::Recorder {
   bool got_ = false;
 };
 
-const char* const kUnknownNames[13] = {"z",    "roll", "pitch", "rocker_l", "rocker_r",
-                                       "bogie_l", "bogie_r", "FL.u", "FR.u", "ML.u",
-                                       "MR.u",  "RL.u", "RR.u"};
+const char* const kUnknownNames[13] = {"z",       "roll",    "pitch", "rocker_l", "rocker_r",
+                                       "bogie_l", "bogie_r", "FL.u",  "FR.u",     "ML.u",
+                                       "MR.u",    "RL.u",    "RR.u"};
 
 // Runs the engine on the model with rover `rover` placed at q; returns its unknowns at
 // t = 0, or nullopt (after saying why) if the run failed.
 std::optional<std::vector<double>> engine_solve(hcc::cli::CheckedProgram& prog,
-                                                const std::string& rover, int n,
-                                                const Pose& q) {
+                                                const std::string& rover, int n, const Pose& q) {
   std::map<std::string, double> over;
   for (const char* r : {"A", "B"}) {
     over[fmt::format("{}.x0", r)] = q.x;
@@ -595,8 +594,10 @@ int main(int argc, char** argv) {
       } else if (a == "--forms") {
         o.forms.clear();
         for (char c : value()) {
-          if (c == 'a' || c == 'b') o.forms.push_back(c);
-          else if (c != ',') usage();
+          if (c == 'a' || c == 'b')
+            o.forms.push_back(c);
+          else if (c != ',')
+            usage();
         }
       } else if (a == "--starts") {
         o.starts.clear();
@@ -625,7 +626,8 @@ int main(int argc, char** argv) {
     }
   }
   if (o.model.empty() || o.poses < 1 || o.poses > kMaxPoses || !(o.step > 0 && o.step < 1) ||
-      o.engine_checks < 0 || o.engine_every < 1 || o.max_iterations < 0 || o.forms.empty() || o.starts.empty()) {
+      o.engine_checks < 0 || o.engine_every < 1 || o.max_iterations < 0 || o.forms.empty() ||
+      o.starts.empty()) {
     usage();
   }
 
@@ -642,9 +644,10 @@ int main(int argc, char** argv) {
   const std::vector<Pose> path = make_path(region, o.poses, o.step, o.seed);
   bool ok = true;
 
-  std::printf("| form | start | poses | solves/s (CPU) | us/solve (CPU) | mean iterations | "
-              "max iterations | Newton failures | beyond linkage limits | missed | "
-              "no configuration | largest residual |\n");
+  std::printf(
+      "| form | start | poses | solves/s (CPU) | us/solve (CPU) | mean iterations | "
+      "max iterations | Newton failures | beyond linkage limits | missed | "
+      "no configuration | largest residual |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (char form : o.forms) {
     const std::string rover = form == 'a' ? "A" : "B";
@@ -741,8 +744,9 @@ int main(int argc, char** argv) {
         } else {
           ++st.newton_failures;
           if (st.first_failure.empty()) {
-            st.first_failure = fmt::format("pose {} (x = {:.17g}, y = {:.17g}, heading = {:.17g}): {}",
-                                           i, q.x, q.y, q.heading, why[i]);
+            st.first_failure =
+                fmt::format("pose {} (x = {:.17g}, y = {:.17g}, heading = {:.17g}): {}", i, q.x,
+                            q.y, q.heading, why[i]);
           }
         }
         if (converged[i] && !usable[i]) ++st.beyond_limits;
@@ -758,11 +762,10 @@ int main(int argc, char** argv) {
             ++st.missed;
             if (st.first_missed.empty()) {
               st.first_missed = fmt::format(
-                  "pose {} (x = {:.17g}, y = {:.17g}, heading = {:.17g}) from {}: {}", i, q.x,
-                  q.y, q.heading,
-                  start == "cold" || i == 0 || !usable[i - 1]
-                      ? "the flat configuration"
-                      : "the previous pose's configuration",
+                  "pose {} (x = {:.17g}, y = {:.17g}, heading = {:.17g}) from {}: {}", i, q.x, q.y,
+                  q.heading,
+                  start == "cold" || i == 0 || !usable[i - 1] ? "the flat configuration"
+                                                              : "the previous pose's configuration",
                   converged[i] ? fmt::format("converged beyond the linkage limits (rocker_l "
                                              "{:.4f}, bogie_l {:.4f}, bogie_r {:.4f})",
                                              s[kRockerL], s[kBogieL], s[kBogieR])
@@ -825,8 +828,8 @@ int main(int argc, char** argv) {
           "iterations_histogram=%s\n",
           form, start.c_str(), n, st.poses, o.step, st.wall_s, st.cpu_s, npd / st.wall_s,
           1e6 * st.cpu_s / npd, mean, st.max_iterations, st.newton_failures, st.beyond_limits,
-          st.missed, none, st.residual_failures, st.worst_residual, st.point_solver_checks,
-          differ, hist.c_str());
+          st.missed, none, st.residual_failures, st.worst_residual, st.point_solver_checks, differ,
+          hist.c_str());
       if (!st.first_failure.empty() && !o.quiet) {
         std::printf("first Newton failure, form (%c) %s: %s\n", form, start.c_str(),
                     st.first_failure.c_str());
@@ -862,7 +865,8 @@ int main(int argc, char** argv) {
       auto e = engine_solve(prog, rover, n, q);
       double d = 0;
       if (e) {
-        for (int j = 0; j < n; ++j) d = std::max(d, std::fabs((*e)[static_cast<size_t>(j)] - yy[j]));
+        for (int j = 0; j < n; ++j)
+          d = std::max(d, std::fabs((*e)[static_cast<size_t>(j)] - yy[j]));
       }
       if (!e || d > kEngineTolerance) {
         ++engine_failed;
