@@ -87,8 +87,9 @@ constexpr double kSameSolve = 1e-10;
 /// that had one, if it is at most kRescueReach poses back, in kRescueSteps steps.
 constexpr size_t kRescueReach = 10;
 constexpr int kRescueSteps = 16;
-/// The most poses one run takes (each keeps its solution for the checks after timing).
-constexpr long kMaxPoses = 10'000'000;
+/// The most poses one run takes: each keeps its solution (13 doubles) for the checks after
+/// the timing, twice (warm and cold), so 1,000,000 poses take about 210 MB.
+constexpr long kMaxPoses = 1'000'000;
 
 // ---- the vehicle, read from the instantiated model ----
 
@@ -570,7 +571,7 @@ struct Options {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int run_benchmark(int argc, char** argv) {
   Options o;
   auto usage = [] {
     fail(64,
@@ -885,4 +886,13 @@ int main(int argc, char** argv) {
     if (o.check && o.engine_checks > 0 && engine_ok == 0) ok = false;
   }
   return ok ? 0 : 1;
+}
+
+int main(int argc, char** argv) {
+  try {
+    return run_benchmark(argc, argv);
+  } catch (const std::exception& e) {
+    // e.g. a terrain query off the map: the model's `box` reaches beyond its terrain
+    fail(70, e.what());
+  }
 }
