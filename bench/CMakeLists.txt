@@ -49,13 +49,14 @@ add_executable(bench_kinematics kinematics.cc)
 target_link_libraries(bench_kinematics PRIVATE hcc_cli)
 set_target_properties(bench_kinematics PROPERTIES OUTPUT_NAME kinematics)
 hcc_warnings(bench_kinematics)
-# Its CI smoke test (no timing asserted): 300 poses 2 cm apart on each terrain, both
-# contact forms, warm and cold: every residual within 1e-9, PointSolver = NewtonBlock, the
-# engine's own solve of the model equal at 3 poses, a configuration within the linkage's
-# limits at every pose (these paths have one everywhere), and no solve over 8 Newton
-# iterations (ROAMS' "few iterations"; measured: at most 4).
+# Its CI smoke tests (no timing asserted): 300 poses 2 cm apart on each of three models
+# (Sojourner: the bogie at the front), both contact forms, warm and cold: every residual
+# within 1e-9, PointSolver = NewtonBlock, the engine's own solve of the model equal at 3
+# poses, a configuration within the linkage's limits (form (b): with no rim below the
+# terrain) at every pose (these paths have one everywhere), and no solve over 8 Newton
+# iterations (ROAMS' "few iterations"; measured: at most 5).
 if(HCC_BUILD_TESTS)
-  foreach(terrain rocky7_bumps rocky7_craters)
+  foreach(terrain rocky7_bumps rocky7_craters sojourner_craters)
     add_test(NAME bench/kinematics_${terrain}
              COMMAND bench_kinematics ${CMAKE_CURRENT_SOURCE_DIR}/models/kinematics/${terrain}.hcc
                      --poses 300 --engine-checks 3 --engine-every 10 --max-iterations 8

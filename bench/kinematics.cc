@@ -26,6 +26,14 @@
 //   and at `--engine-checks` poses the whole engine runs the model (runtime::Engine,
 //   overriding A.x0, A.y0, A.heading0 and B's) and its configuration at t = 0 must match
 //   this driver's cold solve to kEngineTolerance.
+// - What is counted per pose: Newton failures; solutions with a joint beyond the linkage's
+//   limits (a run stops there: "no configuration"); in form (b), solutions with the rim
+//   below the terrain somewhere (not the wheel's contact: the equations also hold with the
+//   top of a buried wheel tangent to the terrain); and of these, the poses where
+//   continuation from the last good pose finds a good configuration (this start missed
+//   one). A warm start restarts from the flat configuration only where a run would have
+//   stopped (a failure or a joint beyond its limit), so it follows a form (b) branch with
+//   the rim below the terrain as the engine would.
 //
 // usage: kinematics MODEL.hcc [--poses N] [--step DS] [--seed S] [--forms a,b]
 //        [--starts warm,cold] [--engine-checks K] [--engine-every M] [--max-iterations N]
@@ -45,6 +53,7 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -87,6 +96,13 @@ constexpr double kSameSolve = 1e-10;
 /// that had one, if it is at most kRescueReach poses back, in kRescueSteps steps.
 constexpr size_t kRescueReach = 10;
 constexpr int kRescueSteps = 16;
+/// Form (b)'s rim is sampled at this many points per wheel (every 5 degrees) for
+/// rim_below_terrain, and a solution whose rim is below the terrain by more than
+/// kRimTolerance (m) is not the wheel's contact (between two samples near the tangent
+/// point the rim is above the terrain; the samples need no finer spacing to see a wheel
+/// sunk into a rock or turned upside down, which are centimetres).
+constexpr int kRimSamples = 72;
+constexpr double kRimTolerance = 1e-6;
 /// The most poses one run takes: each keeps its solution (13 doubles) for the checks after
 /// the timing, twice (warm and cold), so 1,000,000 poses take about 210 MB.
 constexpr long kMaxPoses = 1'000'000;
@@ -313,33 +329,34 @@ struct Residuals {
   bool finite = true;
 };
 
-Residuals check_solution(const Vehicle& v, double x, double y, double heading, const double* q) {
+// The chassis rotation R = Rz(heading) Ry(pitch) Rx(roll) (columns f, l, k) and the six
+// hubs in the world, computed with matrices (not the expressions the solver uses).
+struct Placed {
+  double R[3][3] = {};
+  double hub[6][3] = {};
+};
+
+Placed place(const Vehicle& v, double x, double y, double heading, const double* q) {
   const double ch = std::cos(heading), sh = std::sin(heading);
   const double cp = std::cos(q[kPitch]), sp = std::sin(q[kPitch]);
   const double cr = std::cos(q[kRoll]), sr = std::sin(q[kRoll]);
-  // R = Rz(heading) Ry(pitch) Rx(roll), columns f, l, k
   const double Rz[3][3] = {{ch, -sh, 0}, {sh, ch, 0}, {0, 0, 1}};
   const double Ry[3][3] = {{cp, 0, sp}, {0, 1, 0}, {-sp, 0, cp}};
   const double Rx[3][3] = {{1, 0, 0}, {0, cr, -sr}, {0, sr, cr}};
-  double T[3][3] = {}, R[3][3] = {};
+  Placed out;
+  double T[3][3] = {};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       for (int m = 0; m < 3; ++m) T[i][j] += Rz[i][m] * Ry[m][j];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      for (int m = 0; m < 3; ++m) R[i][j] += T[i][m] * Rx[m][j];
-  // a planar rotation of the offset d = (dx, dz) about e2 by a: (dx, dz) -> Ry(a)^T-like
-  // form used by the template (a > 0 turns the front end down)
+      for (int m = 0; m < 3; ++m) out.R[i][j] += T[i][m] * Rx[m][j];
+  // a link's offset (dx, dz) in a side's x-z plane turned by a about e2 (a > 0: the front
+  // end down), as the template's rot_x, rot_z
   auto turn = [](double a, double dx, double dz, double* ox, double* oz) {
     *ox = dx * std::cos(a) + dz * std::sin(a);
     *oz = -dx * std::sin(a) + dz * std::cos(a);
   };
-  Residuals res;
-  auto note = [&](double r) {
-    if (!std::isfinite(r)) res.finite = false;
-    res.max_abs = std::max(res.max_abs, std::fabs(r));
-  };
-  note(q[kRockerL] + q[kRockerR]);
   for (int w = 0; w < 6; ++w) {
     const Wheel& wh = v.wheels[static_cast<size_t>(w)];
     const double rho = wh.side > 0 ? q[kRockerL] : q[kRockerR];
@@ -357,9 +374,26 @@ Residuals check_solution(const Vehicle& v, double x, double y, double heading, c
       bz = v.rocker_z + oz;
     }
     const double b[3] = {bx, wh.lateral, bz};
-    double hub[3] = {x, y, q[kZ]};
+    double* hub = out.hub[w];
+    hub[0] = x;
+    hub[1] = y;
+    hub[2] = q[kZ];
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) hub[i] += R[i][j] * b[j];
+      for (int j = 0; j < 3; ++j) hub[i] += out.R[i][j] * b[j];
+  }
+  return out;
+}
+
+Residuals check_solution(const Vehicle& v, double x, double y, double heading, const double* q) {
+  const Placed pl = place(v, x, y, heading, q);
+  Residuals res;
+  auto note = [&](double r) {
+    if (!std::isfinite(r)) res.finite = false;
+    res.max_abs = std::max(res.max_abs, std::fabs(r));
+  };
+  note(q[kRockerL] + q[kRockerR]);
+  for (int w = 0; w < 6; ++w) {
+    const double* hub = pl.hub[w];
     if (!v.free_contact) {
       const double args[2] = {hub[0], hub[1]};
       note(hub[2] - v.wheel_radius - v.height->value(args));
@@ -367,8 +401,8 @@ Residuals check_solution(const Vehicle& v, double x, double y, double heading, c
       const double u = q[kU0 + w];
       double S[3], tangent[3];
       for (int i = 0; i < 3; ++i) {
-        S[i] = hub[i] + v.wheel_radius * (std::sin(u) * R[i][0] - std::cos(u) * R[i][2]);
-        tangent[i] = std::cos(u) * R[i][0] + std::sin(u) * R[i][2];
+        S[i] = hub[i] + v.wheel_radius * (std::sin(u) * pl.R[i][0] - std::cos(u) * pl.R[i][2]);
+        tangent[i] = std::cos(u) * pl.R[i][0] + std::sin(u) * pl.R[i][2];
       }
       const double args[2] = {S[0], S[1]};
       note(S[2] - v.height->value(args));
@@ -377,6 +411,30 @@ Residuals check_solution(const Vehicle& v, double x, double y, double heading, c
     }
   }
   return res;
+}
+
+// Form (b): how far the terrain rises above the rim anywhere (m, > 0: the rim passes below
+// the terrain), sampled at kRimSamples points of each wheel's circle. At the wheel's real
+// contact the rim touches the terrain and stays above it; the equations of form (b) also
+// hold where the rim is tangent to the terrain elsewhere (the top of a wheel under the
+// ground, u near pi; or a tangent point the wheel has rolled past while the rim already
+// meets a rock further on), so a converged solution is checked for this.
+double rim_below_terrain(const Vehicle& v, double x, double y, double heading, const double* q) {
+  const Placed pl = place(v, x, y, heading, q);
+  double worst = -std::numeric_limits<double>::infinity();
+  for (int w = 0; w < 6; ++w) {
+    for (int k = 0; k < kRimSamples; ++k) {
+      const double u = 2 * M_PI * k / kRimSamples;
+      double S[3];
+      for (int i = 0; i < 3; ++i) {
+        S[i] =
+            pl.hub[w][i] + v.wheel_radius * (std::sin(u) * pl.R[i][0] - std::cos(u) * pl.R[i][2]);
+      }
+      const double args[2] = {S[0], S[1]};
+      worst = std::max(worst, v.height->value(args) - S[2]);
+    }
+  }
+  return worst;
 }
 
 // ---- the path: a smooth random drive that stays in the region ----
@@ -518,8 +576,8 @@ bool within_limits(const Vehicle& v, const double* q) {
 
 // Continuation from a configuration `from` (within the limits) at pose a to pose b, in
 // kRescueSteps equal steps of x, y and heading (the short way round), each warm-started
-// from the last: true when it ends converged within the limits (a configuration exists at
-// b, on the branch of a's).
+// from the last: true when it ends converged within the limits, and in form (b) with no
+// rim below the terrain (a configuration exists at b, on the branch of a's).
 bool rescue(hcc::solver::NewtonBlock& newton, const Vehicle& v, const Pose& a, const Pose& b,
             const double* from) {
   double y[13];
@@ -535,12 +593,13 @@ bool rescue(hcc::solver::NewtonBlock& newton, const Vehicle& v, const Pose& a, c
       return false;
     }
   }
-  return true;
+  return !v.free_contact || rim_below_terrain(v, b.x, b.y, b.heading, y) <= kRimTolerance;
 }
 
 struct Stats {
   long poses = 0, converged = 0, newton_failures = 0, beyond_limits = 0, residual_failures = 0;
-  long missed = 0;  // no usable configuration from this start, but continuation found one
+  long rim_below = 0;  // form (b): converged within the limits, the rim below the terrain
+  long missed = 0;     // none of these from this start, but continuation found one
   long point_solver_checks = 0;
   long iterations = 0;
   int max_iterations = 0;
@@ -647,9 +706,9 @@ int run_benchmark(int argc, char** argv) {
 
   std::printf(
       "| form | start | poses | solves/s (CPU) | us/solve (CPU) | mean iterations | "
-      "max iterations | Newton failures | beyond linkage limits | missed | "
-      "no configuration | largest residual |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "max iterations | Newton failures | beyond linkage limits | rim below terrain | "
+      "missed | none found | largest residual |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (char form : o.forms) {
     const std::string rover = form == 'a' ? "A" : "B";
     const Vehicle v = read_vehicle(model, rover);
@@ -724,7 +783,7 @@ int run_benchmark(int argc, char** argv) {
 
       // After the timing: the checks of every pose.
       long differ = 0;
-      long last_usable = -1;
+      long last_physical = -1;
       for (size_t i = 0; i < np; ++i) {
         const Pose& q = path[i];
         const double* s = sol.data() + i * 13;
@@ -751,13 +810,19 @@ int run_benchmark(int argc, char** argv) {
           }
         }
         if (converged[i] && !usable[i]) ++st.beyond_limits;
-        if (!usable[i]) {
+        bool physical = usable[i];
+        if (physical && v.free_contact &&
+            rim_below_terrain(v, q.x, q.y, q.heading, s) > kRimTolerance) {
+          ++st.rim_below;
+          physical = false;
+        }
+        if (!physical) {
           // Is there a configuration within the limits that this start missed? Continuation
           // from the last pose that had one, in kRescueSteps steps of the pose.
           bool found = false;
-          if (last_usable >= 0 && i - static_cast<size_t>(last_usable) <= kRescueReach) {
-            found = rescue(newton, v, path[static_cast<size_t>(last_usable)], q,
-                           sol.data() + static_cast<size_t>(last_usable) * 13);
+          if (last_physical >= 0 && i - static_cast<size_t>(last_physical) <= kRescueReach) {
+            found = rescue(newton, v, path[static_cast<size_t>(last_physical)], q,
+                           sol.data() + static_cast<size_t>(last_physical) * 13);
           }
           if (found) {
             ++st.missed;
@@ -767,14 +832,15 @@ int run_benchmark(int argc, char** argv) {
                   q.heading,
                   start == "cold" || i == 0 || !usable[i - 1] ? "the flat configuration"
                                                               : "the previous pose's configuration",
-                  converged[i] ? fmt::format("converged beyond the linkage limits (rocker_l "
-                                             "{:.4f}, bogie_l {:.4f}, bogie_r {:.4f})",
-                                             s[kRockerL], s[kBogieL], s[kBogieR])
-                               : fmt::format("Newton failed after {} iterations", iters[i]));
+                  !converged[i] ? fmt::format("Newton failed after {} iterations", iters[i])
+                  : !usable[i]  ? fmt::format("converged beyond the linkage limits (rocker_l "
+                                               "{:.4f}, bogie_l {:.4f}, bogie_r {:.4f})",
+                                              s[kRockerL], s[kBogieL], s[kBogieR])
+                                : "converged with a rim below the terrain");
             }
           }
         } else {
-          last_usable = static_cast<long>(i);
+          last_physical = static_cast<long>(i);
         }
         if (start == "cold" && !warm_solutions.empty() && converged[i]) {
           const double* w = warm_solutions.data() + i * 13;
@@ -813,24 +879,26 @@ int run_benchmark(int argc, char** argv) {
       const double npd = static_cast<double>(st.poses);
       const double mean =
           st.converged ? static_cast<double>(st.iterations) / static_cast<double>(st.converged) : 0;
-      const long none = st.newton_failures + st.beyond_limits - st.missed;
-      std::printf("| (%c) | %s | %ld | %.0f | %.2f | %.2f | %d | %ld | %ld | %ld | %ld | %.1e |\n",
-                  form, start.c_str(), st.poses, npd / st.cpu_s, 1e6 * st.cpu_s / npd, mean,
-                  st.max_iterations, st.newton_failures, st.beyond_limits, st.missed, none,
-                  st.worst_residual);
+      const long none = st.newton_failures + st.beyond_limits + st.rim_below - st.missed;
+      const std::string rim = v.free_contact ? std::to_string(st.rim_below) : "-";
+      std::printf(
+          "| (%c) | %s | %ld | %.0f | %.2f | %.2f | %d | %ld | %ld | %s | %ld | %ld | %.1e |\n",
+          form, start.c_str(), st.poses, npd / st.cpu_s, 1e6 * st.cpu_s / npd, mean,
+          st.max_iterations, st.newton_failures, st.beyond_limits, rim.c_str(), st.missed, none,
+          st.worst_residual);
       std::string hist;
       for (auto [it, count] : st.histogram) hist += fmt::format("{}:{},", it, count);
       if (!hist.empty()) hist.pop_back();
       std::printf(
           "RESULT form=%c start=%s unknowns=%d poses=%ld step_m=%g wall_s=%.6f cpu_s=%.6f "
           "wall_solves_per_s=%.1f cpu_us_per_solve=%.3f mean_iterations=%.3f max_iterations=%d "
-          "newton_failures=%ld beyond_limits=%ld missed=%ld no_configuration=%ld "
+          "newton_failures=%ld beyond_limits=%ld rim_below=%ld missed=%ld no_configuration=%ld "
           "residual_failures=%ld worst_residual=%.3e point_solver_checks=%ld cold_differs=%ld "
           "iterations_histogram=%s\n",
           form, start.c_str(), n, st.poses, o.step, st.wall_s, st.cpu_s, npd / st.wall_s,
           1e6 * st.cpu_s / npd, mean, st.max_iterations, st.newton_failures, st.beyond_limits,
-          st.missed, none, st.residual_failures, st.worst_residual, st.point_solver_checks, differ,
-          hist.c_str());
+          st.rim_below, st.missed, none, st.residual_failures, st.worst_residual,
+          st.point_solver_checks, differ, hist.c_str());
       if (!st.first_failure.empty() && !o.quiet) {
         std::printf("first Newton failure, form (%c) %s: %s\n", form, start.c_str(),
                     st.first_failure.c_str());
@@ -840,7 +908,9 @@ int run_benchmark(int argc, char** argv) {
                     st.first_missed.c_str());
       }
       if (st.residual_failures > 0) ok = false;
-      if (o.check && (st.newton_failures > 0 || st.beyond_limits > 0)) ok = false;
+      if (o.check && (st.newton_failures > 0 || st.beyond_limits > 0 || st.rim_below > 0)) {
+        ok = false;
+      }
       if (o.check && o.max_iterations > 0 && st.max_iterations > o.max_iterations) {
         std::fprintf(stderr, "kinematics: form (%c) %s: a solve took %d iterations (at most %d)\n",
                      form, start.c_str(), st.max_iterations, o.max_iterations);
