@@ -49,9 +49,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <ctime>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -103,6 +101,11 @@ constexpr int kRescueSteps = 16;
 /// sunk into a rock or turned upside down, which are centimetres).
 constexpr int kRimSamples = 72;
 constexpr double kRimTolerance = 1e-6;
+/// The largest --step (m): the path's curvature is redrawn every metre, and a pose further
+/// than that from the last is not what a warm start means.
+constexpr double kMaxStep = 1.0;
+/// As `hcc run`'s --max-errors default: the model's diagnostics printed at most.
+constexpr int kMaxErrors = 20;
 /// The most poses one run takes: each keeps its solution (13 doubles) for the checks after
 /// the timing, twice (warm and cold), so 1,000,000 poses take about 210 MB.
 constexpr long kMaxPoses = 1'000'000;
@@ -685,13 +688,13 @@ int run_benchmark(int argc, char** argv) {
       usage();
     }
   }
-  if (o.model.empty() || o.poses < 1 || o.poses > kMaxPoses || !(o.step > 0 && o.step < 1) ||
-      o.engine_checks < 0 || o.engine_every < 1 || o.max_iterations < 0 || o.forms.empty() ||
-      o.starts.empty()) {
+  if (o.model.empty() || o.poses < 1 || o.poses > kMaxPoses ||
+      !(o.step > 0 && o.step <= kMaxStep) || o.engine_checks < 0 || o.engine_every < 1 ||
+      o.max_iterations < 0 || o.forms.empty() || o.starts.empty()) {
     usage();
   }
 
-  hcc::cli::CheckedProgram prog(20);
+  hcc::cli::CheckedProgram prog(kMaxErrors);
   if (!prog.load(o.model, {}, std::cerr)) return 66;
   if (prog.print_diagnostics(o.model, std::cerr)) return 65;
   hcc::runtime::Model model;
