@@ -54,6 +54,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -427,7 +428,7 @@ double rim_below_terrain(const Vehicle& v, double x, double y, double heading, c
   double worst = -std::numeric_limits<double>::infinity();
   for (int w = 0; w < 6; ++w) {
     for (int k = 0; k < kRimSamples; ++k) {
-      const double u = 2 * M_PI * k / kRimSamples;
+      const double u = 2 * std::numbers::pi * k / kRimSamples;
       double S[3];
       for (int i = 0; i < 3; ++i) {
         S[i] =
@@ -465,7 +466,7 @@ std::vector<Pose> make_path(const Region& r, long n, double ds, std::uint64_t se
   std::vector<Pose> path;
   path.reserve(static_cast<size_t>(n));
   const double cx = 0.5 * (r.x_min + r.x_max), cy = 0.5 * (r.y_min + r.y_max);
-  Pose q{cx, cy, 2 * M_PI * rng.next()};
+  Pose q{cx, cy, 2 * std::numbers::pi * rng.next()};
   double curvature = 0;  // 1/m, redrawn every metre
   double next_draw = 0, travelled = 0;
   const double margin = 0.1 * std::min(r.x_max - r.x_min, r.y_max - r.y_min);
@@ -479,10 +480,10 @@ std::vector<Pose> make_path(const Region& r, long n, double ds, std::uint64_t se
     if (q.x < r.x_min + margin || q.x > r.x_max - margin || q.y < r.y_min + margin ||
         q.y > r.y_max - margin) {
       const double want = std::atan2(cy - q.y, cx - q.x);
-      const double err = std::remainder(want - q.heading, 2 * M_PI);
+      const double err = std::remainder(want - q.heading, 2 * std::numbers::pi);
       curvature = std::clamp(2.0 * err, -1.0, 1.0);
     }
-    q.heading = std::remainder(q.heading + curvature * ds, 2 * M_PI);
+    q.heading = std::remainder(q.heading + curvature * ds, 2 * std::numbers::pi);
     q.x = std::clamp(q.x + ds * std::cos(q.heading), r.x_min, r.x_max);
     q.y = std::clamp(q.y + ds * std::sin(q.heading), r.y_min, r.y_max);
     travelled += ds;
@@ -572,7 +573,7 @@ std::optional<std::vector<double>> engine_solve(hcc::cli::CheckedProgram& prog,
 // Within the linkage's limits. A joint angle is taken modulo 2 pi first: Newton from a far
 // start can land on the same physical configuration with a bogie turned by -2 pi + 0.01.
 bool within_limits(const Vehicle& v, const double* q) {
-  auto a = [](double x) { return std::fabs(std::remainder(x, 2 * M_PI)); };
+  auto a = [](double x) { return std::fabs(std::remainder(x, 2 * std::numbers::pi)); };
   return a(q[kRockerL]) <= v.rocker_limit && a(q[kBogieL]) <= v.bogie_limit &&
          a(q[kBogieR]) <= v.bogie_limit;
 }
@@ -586,7 +587,7 @@ bool rescue(hcc::solver::NewtonBlock& newton, const Vehicle& v, const Pose& a, c
   double y[13];
   std::copy(from, from + 13, y);
   const double yp[13] = {};
-  const double dh = std::remainder(b.heading - a.heading, 2 * M_PI);
+  const double dh = std::remainder(b.heading - a.heading, 2 * std::numbers::pi);
   for (int k = 1; k <= kRescueSteps; ++k) {
     const double f = static_cast<double>(k) / kRescueSteps;
     const double params[3] = {a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), a.heading + f * dh};
