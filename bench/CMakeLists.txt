@@ -1,7 +1,8 @@
 # Benchmarks: hand-written SUNDIALS IDA baselines (bench/baseline; of the project only its
 # serial N_Vector, hcc_fast_vector, which the engine uses too) and
-# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them (it runs only
-# the kinematics smoke tests at the end); `bench/run BUILD_DIR` runs them (docs/performance.md).
+# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them
+# (it runs only the kinematics smoke tests at the end); `bench/run BUILD_DIR` runs them
+# (see docs/performance.md).
 
 set(HCC_BENCH_SUNDIALS
   SUNDIALS::ida_shared
