@@ -1,7 +1,8 @@
 # Benchmarks: hand-written SUNDIALS IDA baselines (bench/baseline; of the project only its
 # serial N_Vector, hcc_fast_vector, which the engine uses too) and
-# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them;
-# `bench/run BUILD_DIR` runs them (see docs/performance.md).
+# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them
+# (it runs only the kinematics smoke tests at the end); `bench/run BUILD_DIR` runs them
+# (see docs/performance.md).
 
 set(HCC_BENCH_SUNDIALS
   SUNDIALS::ida_shared
@@ -39,4 +40,28 @@ endif()
 # The terrain benchmark (stdlib), defined beside this file by the terrain work.
 if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/terrain.cmake")
   include(terrain.cmake)
+endif()
+
+# The rocker-bogie configuration kinematics (bench/kinematics.cc): solves per second and
+# Newton iterations on rough terrain, with the engine's point solver on a real vehicle
+# model (bench/models/kinematics); `bench/kinematics_run BUILD_DIR` runs it, and a CI smoke
+# test (below) checks its residuals and iteration counts.
+add_executable(bench_kinematics kinematics.cc)
+target_link_libraries(bench_kinematics PRIVATE hcc_cli)
+set_target_properties(bench_kinematics PROPERTIES OUTPUT_NAME kinematics)
+hcc_warnings(bench_kinematics)
+# Its CI smoke tests (no timing asserted): 300 poses 2 cm apart on each of three models
+# (Sojourner: the bogie at the front), both contact forms, warm and cold: every residual
+# within 1e-9, PointSolver = NewtonBlock, the engine's own solve of the model equal at 3
+# poses, a configuration within the linkage's limits (form (b): with no rim below the
+# terrain) at every pose (these paths have one everywhere), and no solve over 8 Newton
+# iterations (ROAMS' "few iterations"; measured: at most 5).
+if(HCC_BUILD_TESTS)
+  foreach(terrain rocky7_bumps rocky7_craters sojourner_craters)
+    add_test(NAME bench/kinematics_${terrain}
+             COMMAND bench_kinematics ${CMAKE_CURRENT_SOURCE_DIR}/models/kinematics/${terrain}.hcc
+                     --poses 300 --engine-checks 3 --engine-every 10 --max-iterations 8
+                     --check --quiet)
+    set_tests_properties(bench/kinematics_${terrain} PROPERTIES TIMEOUT 120 LABELS bench)
+  endforeach()
 endif()
