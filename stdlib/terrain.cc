@@ -149,6 +149,12 @@ Interpolation Terrain::interpolation() const {
              : Interpolation::kBilinear;
 }
 
+int Terrain::continuity() const {
+  if (std::holds_alternative<SlopePatch>(source_)) return 1;
+  if (std::holds_alternative<std::shared_ptr<const Grid>>(source_)) return 0;
+  return 2;
+}
+
 double Terrain::height(double x, double y) const { return sample(x, y).z; }
 
 void Terrain::gradient(double x, double y, double* dzdx, double* dzdy) const {

@@ -299,6 +299,9 @@ class Terrain {
   TerrainCurvedSample curved_sample(double x, double y) const;
   /// How the grid is interpolated (kBilinear for analytic sources, which need none).
   Interpolation interpolation() const;
+  /// The surface's order of continuity: 2 for a plane and the bicubic spline (C2), 1 for a
+  /// ramp (its C1 blend), 0 for a bilinear grid (C0: its gradient jumps at cell edges).
+  int continuity() const;
 
   Bounds bounds() const;
   /// One line: the kind of source and its parameters, e.g. "flat plane z = 0".

@@ -54,6 +54,9 @@ class TerrainObject : public runtime::NativeObject {
           return dy;
         },
         slope_fn(false));
+    continuity_.decl.name = "continuity";
+    continuity_.value = [tr](const double*) { return static_cast<double>(tr->continuity()); };
+    continuity_.gradient = [](const double*, double*) {};
     const Grid* grid = tr->grid();
     if (grid && tr->interpolation() == Interpolation::kBilinear) attach_cells(*grid);
   }
@@ -62,6 +65,7 @@ class TerrainObject : public runtime::NativeObject {
     if (name == "height") return &height_;
     if (name == "dzdx") return &dzdx_;
     if (name == "dzdy") return &dzdy_;
+    if (name == "continuity") return &continuity_;
     return nullptr;
   }
 
@@ -118,6 +122,7 @@ class TerrainObject : public runtime::NativeObject {
 
   std::shared_ptr<const Terrain> terrain_;
   runtime::NativeFunction height_, dzdx_, dzdy_;
+  runtime::NativeFunction continuity_;  // no arguments: Terrain::continuity()
 };
 
 double num(const runtime::NativeArgs& a, const char* name, double def) {
@@ -147,6 +152,9 @@ lang::NativeClassDecl decl(std::string name, std::vector<lang::NativeParam> para
          lang::TypeKind::kReal,
          ""});
   }
+  // The surface's order of continuity (2: C2, 1: C1, 0: a bilinear grid, C0), so that a
+  // model can refuse what needs a smoother surface (rovers/rocker_bogie.hcc, form (b)).
+  d.functions.push_back({"continuity", {}, lang::TypeKind::kReal, ""});
   d.doc = std::move(doc);
   return d;
 }

@@ -207,3 +207,21 @@ TEST(TerrainGridCells, ACellsInterpolantExtendsBeyondItAsOnePolynomial) {
 
 }  // namespace
 }  // namespace hcc::stdlib
+
+// The order of continuity a model reads through `continuity()` (rovers/ground.hcc): a
+// bilinear grid is C0 (its gradient jumps at cell edges), the bicubic spline and planes C2,
+// a ramp C1 (its blend).
+namespace hcc::stdlib {
+namespace {
+TEST(TerrainContinuity, BilinearGridIsC0SplineAndPlanesC2RampC1) {
+  auto f = [](double x, double y) { return 0.1 * x * x - 0.2 * y; };
+  EXPECT_EQ(Terrain(testing::sampled(5, 5, 0, 0, 1, 1, f), Interpolation::kBilinear).continuity(),
+            0);
+  EXPECT_EQ(Terrain(testing::sampled(5, 5, 0, 0, 1, 1, f), Interpolation::kBicubic).continuity(),
+            2);
+  EXPECT_EQ(Terrain::flat(1.0).continuity(), 2);
+  EXPECT_EQ(Terrain::plane(0.0, 0.1, 0.2).continuity(), 2);
+  EXPECT_EQ(Terrain(SlopePatch::right_half(0.0, 0.1, 0.5)).continuity(), 1);
+}
+}  // namespace
+}  // namespace hcc::stdlib
