@@ -666,6 +666,72 @@ M
   err_has "are outside the terrain's map"
 }
 
+# --- Rocker-bogie rovers on soil (examples/rocker_bogie/route_soil*.hcc): from the CSV's
+# columns, for each rover: its ground distance s is the length of P's path (P, the turn
+# centre point, 0.089 m behind a Curiosity's chassis reference), and s equals the wheels'
+# rolled distance on the arcs times (1 - the mean slip), i.e. the integral of rate minus
+# that of rate x slip (trapezoids over the rows: 1e-4 relative); the slip and sinkage
+# columns are there; then the paths are plotted over the crater generator and the DEM.
+route_soil_check() { # CSV ROVER SOIL
+  awk -F, -v R="$2" -v S="$3" '
+    NR == 1 {
+      for (i = 1; i <= NF; i++) col[$i] = i
+      n = split(R ".x " R ".y " R ".heading " R ".s " R ".rate " R ".turn_set " S ".slip " \
+                S ".sinkage[0] " S ".sinkage[5] " S ".load[0]", need, " ")
+      for (j = 1; j <= n; j++) if (!(need[j] in col)) { print "no column " need[j]; bad = 1; exit }
+      next
+    }
+    {
+      t = $1; h = $(col[R ".heading"])
+      px = $(col[R ".x"]) - 0.089 * cos(h); py = $(col[R ".y"]) - 0.089 * sin(h)
+      f = $(col[R ".turn_set"]) ? 0 : $(col[R ".rate"]); g = f * $(col[S ".slip"])
+      if (NR > 2) {
+        path += sqrt((px - qx) ^ 2 + (py - qy) ^ 2)
+        rolled += (t - tp) * (f + fp) / 2; lost += (t - tp) * (g + gp) / 2
+      }
+      qx = px; qy = py; tp = t; fp = f; gp = g; s = $(col[R ".s"])
+    }
+    END {
+      if (bad) exit 1
+      d1 = path - s; d2 = (rolled - lost) - s
+      if (d1 < 0) d1 = -d1
+      if (d2 < 0) d2 = -d2
+      if (s < 1 || d1 > 1e-4 * s || d2 > 1e-4 * s || lost <= 0) {
+        printf "s %.9g path %.9g rolled %.9g lost to slip %.9g\n", s, path, rolled, lost; exit 1
+      }
+    }' "$1"
+}
+case_route_soil() {
+  run 0 run "$ROOT/examples/rocker_bogie/route_soil.hcc" --until 32 --dt 0.05 --out route.csv
+  grep -qF 'A leg 3: P on the circle: true' out.txt || fail "route_soil.hcc: wrong output"
+  whole_rows route.csv
+  for r in A:SA B:SB; do
+    msg=$(route_soil_check route.csv "${r%:*}" "${r#*:}") || fail "route.csv, rover ${r%:*}: $msg"
+  done
+  run 0 run "$ROOT/examples/rocker_bogie/route_soil_dem.hcc" --until 32 --dt 0.05 --out dunes.csv
+  grep -qF 'C leg 3: P on the circle: true' out.txt || fail "route_soil_dem.hcc: wrong output"
+  for r in C:SC D:SD; do
+    msg=$(route_soil_check dunes.csv "${r%:*}" "${r#*:}") || fail "dunes.csv, rover ${r%:*}: $msg"
+  done
+  # the plots of docs/rovers/rocker-bogie.md, "Driving on soil"
+  run 0 plot route.csv --x A.x --y A.y --label "A (a)" --x B.x --y B.y --label "B (b)" --equal \
+    --terrain-generator seed=1,size=40,cell=0.5,craters=15,rocks=80 --png route.png --out route.svg
+  grep -q '<image' route.svg || fail "no terrain image in route.svg"
+  [ -s route.png ] || fail "no route.png"
+  run 0 plot dunes.csv --x C.x --y C.y --label "C (a)" --x D.x --y D.y --label "D (b)" --equal \
+    --terrain "$ROOT/examples/data/dunes.asc" --png dunes.png --out dunes.svg
+  grep -q '<image' dunes.svg || fail "no terrain image in dunes.svg"
+  run 0 plot dunes.csv --x time --y SC.slip --label "C slip" --x time --y SD.slip --label "D slip" \
+    --out slip.svg
+  [ -s slip.svg ] || fail "no slip.svg"
+}
+
+# examples/data/dunes.asc is what examples/data/make_dunes.sh writes.
+case_dunes_dem_matches_script() {
+  bash "$ROOT/examples/data/make_dunes.sh" >d.asc || fail "make_dunes.sh failed"
+  cmp -s d.asc "$ROOT/examples/data/dunes.asc" || fail "dunes.asc differs from the script's output"
+}
+
 if ! declare -F "case_$CASE" >/dev/null; then
   echo "unknown case '$CASE'"
   exit 2
