@@ -515,6 +515,9 @@ struct Engine::Impl {
   // variable, the bodies that could tell it; and the bodies whose tells are unknown.
   struct PendingTells {
     std::map<int, std::vector<const Node*>> by_var;
+    // By component of the instant's last solve (solved_unknowns): the bodies that tell a
+    // variable it mentions, so could change any of its unknowns.
+    std::vector<std::vector<const Node*>> by_component;
     std::vector<const Node*> unknown;
   };
   std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
@@ -525,6 +528,7 @@ struct Engine::Impl {
   // and the components that mention each variable (as an unknown or a value read).
   std::vector<std::vector<int>> solved_unknowns;
   std::unordered_map<int, std::vector<int>> components_mentioning;
+  std::unordered_map<int, int> component_solving;  // variable -> the component solving it
 
   // The bodies that could still run at this instant, and what they could tell: the asks,
   // defaults and watchers whose guards allow them to fire now, closed over those whose

@@ -309,6 +309,7 @@ void Engine::Impl::solve_reals() {
   incomplete.reset();
   solved_unknowns.clear();
   components_mentioning.clear();
+  component_solving.clear();
   values_left_to_interval = false;
   size_t n = nvars();
   std::vector<solver::ExprId> res;
@@ -617,7 +618,10 @@ void Engine::Impl::solve_reals() {
       for (size_t j = 0; j < part.slots.size(); ++j) {
         const auto s = static_cast<size_t>(part.slots[j]);
         const int v = static_cast<int>(s >= n ? s - n : s);
-        if (j < part.unknowns) solved.push_back(v);
+        if (j < part.unknowns) {
+          solved.push_back(v);
+          component_solving[v] = c;
+        }
         auto& m = components_mentioning[v];
         if (m.empty() || m.back() != c) m.push_back(c);
       }

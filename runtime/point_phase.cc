@@ -50,8 +50,25 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     push({w.body, w.env, w.cond, ready});
   }
   PendingTells p;
+  p.by_component.resize(solved_unknowns.size());
   std::set<int> told;
   bool any_unknown = false;
+  // A body that tells a variable a solved component mentions may change every unknown of
+  // that component (with y = 2 x, telling x changes y): it is one of the component's
+  // bodies. (A component's unknowns are mentioned by no other component.)
+  auto note = [&](int v, const Node* body) {
+    auto it = components_mentioning.find(v);
+    if (it == components_mentioning.end()) return;
+    for (int c : it->second) {
+      auto& dst = p.by_component[static_cast<size_t>(c)];
+      if (std::find(dst.begin(), dst.end(), body) == dst.end()) dst.push_back(body);
+    }
+  };
+  auto could_change = [&](int v) {
+    if (told.count(v) > 0) return true;
+    auto c = component_solving.find(v);
+    return c != component_solving.end() && !p.by_component[static_cast<size_t>(c->second)].empty();
+  };
   std::vector<bool> added(cands.size(), false);
   auto add = [&](size_t k) {
     poll_interrupt();  // a body's tells can be a whole array's variables
@@ -64,6 +81,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     for (int v : vars) {
       p.by_var[v].push_back(cands[k].body);
       told.insert(v);
+      note(v, cands[k].body);
     }
   };
   for (size_t k = 0; k < cands.size(); ++k) {
@@ -78,12 +96,18 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
       std::set<int> reads;
       mentioned_vars(*b.value, *b.env, reads);
       for (int r : reads) {
-        auto it = p.by_var.find(r);
-        if (it == p.by_var.end()) continue;
+        std::vector<const Node*> sources;
+        if (auto it = p.by_var.find(r); it != p.by_var.end()) sources = it->second;
+        if (auto c = component_solving.find(r); c != component_solving.end()) {
+          const auto& more = p.by_component[static_cast<size_t>(c->second)];
+          sources.insert(sources.end(), more.begin(), more.end());
+        }
+        if (sources.empty()) continue;
         auto& dst = p.by_var[b.var];
-        for (const Node* body : std::vector<const Node*>(it->second)) {
+        for (const Node* body : sources) {
           if (std::find(dst.begin(), dst.end(), body) == dst.end()) {
             dst.push_back(body);
+            note(b.var, body);
             grew_any = true;
           }
         }
@@ -92,50 +116,17 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     }
     return grew_any;
   };
-  // A body that tells a variable a solved component mentions may change every unknown of
-  // that component (with y = 2 x, telling x changes y): it could tell those as well.
-  auto through_components = [&] {
-    bool grew_any = false;
-    std::vector<std::pair<int, std::vector<const Node*>>> now(p.by_var.begin(), p.by_var.end());
-    for (const auto& [w, bodies] : now) {
-      auto it = components_mentioning.find(w);
-      if (it == components_mentioning.end()) continue;
-      for (int c : it->second) {
-        for (int u : solved_unknowns[static_cast<size_t>(c)]) {
-          if (u == w) continue;
-          auto& dst = p.by_var[u];
-          for (const Node* body : bodies) {
-            if (std::find(dst.begin(), dst.end(), body) == dst.end()) {
-              dst.push_back(body);
-              grew_any = true;
-            }
-          }
-          told.insert(u);
-        }
-      }
-    }
-    return grew_any;
-  };
-  auto through_values = [&] {
-    bool grew_any = false;
-    for (bool more = true; more;) {
-      bool by_components = through_components();
-      bool by_bools = through_bool_tells();
-      more = by_components || by_bools;
-      grew_any = grew_any || more;
-    }
-    return grew_any;
-  };
-  through_values();
+  while (through_bool_tells()) {
+  }
   for (bool grew = !ready_only; grew;) {
-    grew = through_values();
+    grew = through_bool_tells();
     for (size_t k = 0; k < cands.size(); ++k) {
       poll_interrupt();
       if (added[k]) continue;
       std::set<int> reads;
       bool known = mentioned_vars(*cands[k].guard, *cands[k].env, reads);
       bool meets = any_unknown || (!known && !told.empty());
-      for (int v : reads) meets = meets || told.count(v) > 0;
+      for (int v : reads) meets = meets || could_change(v);
       if (!meets) continue;
       add(k);
       grew = true;
@@ -178,6 +169,11 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
         for (const Node* b : f->second) {
           if (!is_own(b)) return false;
         }
+      }
+    }
+    if (auto c = component_solving.find(v); c != component_solving.end()) {
+      for (const Node* b : p.by_component[static_cast<size_t>(c->second)]) {
+        if (!is_own(b)) return false;
       }
     }
     auto it = p.by_var.find(v);
