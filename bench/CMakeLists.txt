@@ -1,7 +1,7 @@
 # Benchmarks: hand-written SUNDIALS IDA baselines (bench/baseline; of the project only its
 # serial N_Vector, hcc_fast_vector, which the engine uses too) and
-# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them;
-# `bench/run BUILD_DIR` runs them (see docs/performance.md).
+# microbenchmarks of the solver's compiled tapes. CI builds these and runs only the smoke
+# test of bench/run (below); `bench/run BUILD_DIR` runs them (see docs/performance.md).
 
 set(HCC_BENCH_SUNDIALS
   SUNDIALS::ida_shared
@@ -39,4 +39,12 @@ endif()
 # The terrain benchmark (stdlib), defined beside this file by the terrain work.
 if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/terrain.cmake")
   include(terrain.cmake)
+endif()
+
+# The smoke test of bench/run: `bench/run BUILD_DIR --quick` (a few seconds, tiny cases)
+# must print one well-formed table (run_quick_test.sh); its timings are never asserted.
+if(HCC_BUILD_TESTS)
+  add_test(NAME bench/run_quick
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_quick_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(bench/run_quick PROPERTIES TIMEOUT 120 LABELS bench)
 endif()
