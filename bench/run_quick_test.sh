@@ -45,11 +45,11 @@ printf '%s\n' "$out" | awk '
       for (i = 4; i <= 9; i++) if (!num(c[i])) fail("column " i " not a number")
       if (c[3] != "1" || c[2] !~ /^[0-9]+$/) fail("rounds or unknowns")
       if (c[10] !~ /^[0-9]+ \/ [0-9]+$/) fail("IDA steps")
-      if (c[11] !~ /^[0-9.]+x \(CPU [0-9.]+x\)$/) fail("measured ratio")
+      if (c[11] !~ /^[0-9.]+x \(CPU\), [0-9.]+x \(wall\)$/) fail("measured ratio")
     } else if (k <= 7) {   # finished fleet runs
       if (!num(c[4]) || !num(c[6]) || !num(c[8]) || c[5] != "—") fail("fleet columns")
       if (c[10] !~ /^[0-9]+ \/ —$/) fail("fleet IDA steps")
-      if (c[11] !~ /^[0-9]+x real time$/) fail("real-time factor")
+      if (c[11] !~ /^[0-9]+x real time \(CPU\), [0-9]+x \(wall\)$/) fail("real-time factor")
     } else if (k == 8) {   # stopped by its cap
       if (c[4] != "> 1") fail("capped wall column")
       if (c[11] !~ /^did not finish in 1 s \(reached t = [0-9.e+-]+\)$/) fail("capped case")
@@ -58,7 +58,7 @@ printf '%s\n' "$out" | awk '
       if (c[2] != "1000–3000" || !num(c[4]) || !num(c[6]) || !num(c[8])) fail("setup_growth columns")
       if (c[11] !~ /^exponent [0-9.]+ \(CPU; wall [0-9.]+\)$/ || c[12] != "≤ 1.1") fail("setup_growth exponent")
     } else if (k == 10) {
-      if (c[11] !~ /^[0-9.]+x \(wall\)$/ || c[12] != "≤ 15x") fail("fleet ratio")
+      if (c[11] !~ /^[0-9.]+x \(CPU\), [0-9.]+x \(wall\)$/ || c[12] != "≤ 15x") fail("fleet ratio")
     } else if (k == 11) {
       if (c[8] !~ /^[0-9.]+ → [0-9.]+$/ || c[12] !~ /^≤ [0-9.]+ MB/) fail("fleet memory")
     }
