@@ -1,7 +1,7 @@
 # Benchmarks: hand-written SUNDIALS IDA baselines (bench/baseline; of the project only its
 # serial N_Vector, hcc_fast_vector, which the engine uses too) and
-# microbenchmarks of the solver's compiled tapes. CI builds these but does not run them
-# (it runs only the kinematics smoke tests at the end); `bench/run BUILD_DIR` runs them
+# microbenchmarks of the solver's compiled tapes. CI builds these and runs only their smoke
+# tests (the kinematics driver's and bench/run's, below); `bench/run BUILD_DIR` runs them
 # (see docs/performance.md).
 
 set(HCC_BENCH_SUNDIALS
@@ -64,4 +64,12 @@ if(HCC_BUILD_TESTS)
                      --check --quiet)
     set_tests_properties(bench/kinematics_${terrain} PROPERTIES TIMEOUT 120 LABELS bench)
   endforeach()
+endif()
+
+# The smoke test of bench/run: `bench/run BUILD_DIR --quick` (a few seconds, tiny cases)
+# must print one well-formed table (run_quick_test.sh); its timings are never asserted.
+if(HCC_BUILD_TESTS)
+  add_test(NAME bench/run_quick
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_quick_test.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(bench/run_quick PROPERTIES TIMEOUT 120 LABELS bench)
 endif()
