@@ -146,9 +146,9 @@ constexpr int kMaxDefaultAttempts = 64;
 // an instant is that instant's row (IDA cannot step a distance of a few ulps anyway).
 constexpr double kSameTime = 1e-12;
 // A constraint on the states at an instant (x^2 + y^2 = L^2 with x, y given) holds when its
-// residual is within kConstraintTolerance (initial values a model states satisfy it to a
-// few ulps) or kConstraintRtolFactor * rtol (after an interval: the reduced system keeps
-// the constraint to about IDA's relative tolerance).
+// residual is within kConstraintTolerance relative to the states' values (initial values a
+// model states satisfy it to a few ulps), or within kConstraintRtolFactor * rtol when the
+// last interval kept it (the reduced system keeps it to about IDA's relative tolerance).
 constexpr double kConstraintTolerance = 1e-9;
 constexpr double kConstraintRtolFactor = 10.0;
 // A reduced mode checks whether its states should be chosen afresh every this many of
@@ -529,6 +529,9 @@ struct Engine::Impl {
   std::vector<std::vector<int>> solved_unknowns;
   std::unordered_map<int, std::vector<int>> components_mentioning;
   std::unordered_map<int, int> component_solving;  // variable -> the component solving it
+  // The equations of the last interval's mode (a state constraint among them holds at an
+  // instant to IDA's accuracy, solve_reals).
+  std::set<std::pair<const Expr*, const Env*>> last_interval_equations;
 
   // The bodies that could still run at this instant, and what they could tell: the asks,
   // defaults and watchers whose guards allow them to fire now, closed over those whose

@@ -437,8 +437,19 @@ void Engine::Impl::solve_reals() {
                 continue;
               double r = solver::evaluate(point_pool, res[static_cast<size_t>(k)],
                                           solver::EvalPoint{at.data(), nullptr, left.data(), t});
-              if (std::abs(r) <= std::max(kConstraintTolerance, kConstraintRtolFactor * opt.rtol))
-                holding.insert(k);
+              // Within IDA's accuracy when the last interval kept it (a persistent
+              // constraint); else only to rounding, relative to the states' values: a
+              // one-time tell `x = 3e-6` on x = 0 is a value to give x, not a constraint
+              // that holds (it was set aside within 1e-5 and lost).
+              const Equation& q = eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])];
+              double tol = 0.0;
+              if (last_interval_equations.count({q.expr, q.env.get()}) > 0) {
+                tol = std::max(kConstraintTolerance, kConstraintRtolFactor * opt.rtol);
+              } else {
+                for (int sl : mentions[static_cast<size_t>(k)])
+                  tol += kConstraintTolerance * std::abs(at[static_cast<size_t>(sl)]);
+              }
+              if (std::abs(r) <= tol) holding.insert(k);
             }
             if (!holding.empty()) {
               state_constraints_hold = true;

@@ -431,6 +431,8 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   for (const auto& kv : right_roots) last_roots.insert(kv.first);
   zero_atoms.clear();
   right_roots.clear();
+  last_interval_equations.clear();
+  for (const auto& q : parts.eqs) last_interval_equations.insert({q.expr, q.env.get()});
   Mode& mode = mode_for(parts);
   std::vector<double> p(mode.params.size()), y(mode.unknowns.size()), yp(mode.unknowns.size());
   for (size_t k = 0; k < mode.params.size(); ++k)
