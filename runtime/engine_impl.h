@@ -150,6 +150,11 @@ constexpr double kSameTime = 1e-12;
 // model states satisfy it to a few ulps), or within kConstraintRtolFactor * rtol when the
 // last interval kept it (the reduced system keeps it to about IDA's relative tolerance).
 constexpr double kConstraintTolerance = 1e-9;
+// A root's atom taken again on the instant's exact values (solve_instant) differs from the
+// integrator's interpolated value at the root by its integration error, about
+// rtol * |g's terms| + atol (measured: 5e-9 for sin(t) = 0.5 at rtol 1e-6): within this
+// many times that, it is still at its root; beyond, it was changed (a reset due then).
+constexpr double kRootRefreshFactor = 1.0;
 constexpr double kConstraintRtolFactor = 10.0;
 // A reduced mode checks whether its states should be chosen afresh every this many of
 // IDA's current steps (docs/index_reduction.md): the conditioning of a choice changes with
@@ -244,6 +249,7 @@ struct Engine::Impl {
   std::vector<Watcher> watchers;
   std::multimap<double, Job> timers;
   std::map<Atom, RootAtom> zero_atoms;  // the roots that caused the current point
+  bool root_values_to_refresh = false;  // their g is taken again after the first solve
   // The roots of the last instant, for its right limit (guard_right; cleared when the
   // interval is integrated).
   std::map<Atom, RootAtom> right_roots;

@@ -656,7 +656,8 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
           }
           // On the right limit of that instant: on its boundary (if it is near it at all:
           // a root's g read through prev() during the interval is not g).
-          at_root = std::abs(a - b) <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b));
+          at_root = z->second.at_root ||
+                    std::abs(a - b) <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b));
         }
       }
       // - at an instant, any other comparison on its boundary is judged as exactly on it.

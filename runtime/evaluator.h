@@ -93,6 +93,10 @@ struct RootAtom {
   /// An atom on its boundary on the right limit of the last instant, at the instant for
   /// edges at t+ (edge_instant): an equality is judged by the direction too (it is leaving).
   bool right_limit = false;
+  /// g was taken again on the instant's first solve (its exact values at the root's time)
+  /// and differs from the integrator's value there by no more than the integration error:
+  /// the atom is on its boundary, and on the right limit it moves in `direction`.
+  bool at_root = false;
 };
 
 struct EvalContext {

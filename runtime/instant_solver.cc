@@ -780,6 +780,24 @@ void Engine::Impl::solve_instant() {
   for (int iter = 0; iter < kMaxBoolRounds; ++iter) {
     poll_interrupt();
     solve_reals();
+    // A root's atom is judged unchanged against its value on the instant's first solve,
+    // not on IDA's interpolated values: the solve gives the algebraic variables their
+    // exact values at the root's time (r = sin(t) is 5e-9 off the interpolant's there),
+    // and taking that for a change left a bool told from the atom on the wrong side.
+    if (root_values_to_refresh) {
+      root_values_to_refresh = false;
+      for (auto& [a, z] : zero_atoms) {
+        if (z.right_limit) continue;
+        EvalContext c{model, &natives, t, false, nullptr, nullptr};
+        const double lhs = eval(*a.first->a, *a.second, c), rhs = eval(*a.first->b, *a.second, c);
+        // (A larger difference is a change: a reset due at the same instant.)
+        if (std::abs(lhs - rhs - z.g) <=
+            kRootRefreshFactor * (opt.rtol * (std::abs(lhs) + std::abs(rhs)) + opt.atol)) {
+          z.at_root = true;
+          z.g = lhs - rhs;
+        }
+      }
+    }
     // x' of a variable whose derivatives have variables of their own is that variable.
     for (auto& v : model.vars) {
       if (v.derivative_var >= 0) v.deriv = model.vars[static_cast<size_t>(v.derivative_var)].value;

@@ -361,6 +361,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     poll_interrupt();
     if (guard > kMaxFixedPointPasses)
       throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
+    if (guard == 0) root_values_to_refresh = true;
     solve_instant();
     bool progress = false;
     for (size_t i = 0; i < calls.size(); ++i) {
