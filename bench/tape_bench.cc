@@ -144,10 +144,11 @@ void BM_CompileResidualAndJacobian(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_ResidualTape)->Arg(10)->Arg(100)->Arg(1000);
-BENCHMARK(BM_ResidualHand)->Arg(10)->Arg(100)->Arg(1000);
-BENCHMARK(BM_JacobianTape)->Arg(1000);
-BENCHMARK(BM_JacobianHand)->Arg(1000);
+// N = 500, 5000 and 50000 are the chains of 1,000, 10,000 and 100,000 unknowns.
+BENCHMARK(BM_ResidualTape)->Arg(10)->Arg(100)->Arg(500)->Arg(1000)->Arg(5000)->Arg(50000);
+BENCHMARK(BM_ResidualHand)->Arg(10)->Arg(100)->Arg(500)->Arg(1000)->Arg(5000)->Arg(50000);
+BENCHMARK(BM_JacobianTape)->Arg(1000)->Arg(50000);
+BENCHMARK(BM_JacobianHand)->Arg(1000)->Arg(50000);
 BENCHMARK(BM_CompileResidualAndJacobian)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
