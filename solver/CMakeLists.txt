@@ -29,6 +29,9 @@ target_link_libraries(hcc_solver
     SUNDIALS::sunlinsoldense_shared
     SUNDIALS::sunlinsolklu_shared)
 hcc_warnings(hcc_solver)
+# The tape's fused instructions (a * b + c, ...) round the product first, as the expression
+# graph does: no contraction into fused multiply-adds, whatever the target (solver/tape.h).
+set_source_files_properties(tape.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # The project's serial N_Vector (fast_vector.h): the NVECTOR_SERIAL operations compiled with
 # the project's flags (Debian's package is built without optimisation; docs/dependencies.md).

@@ -1,15 +1,24 @@
 // Compiled evaluation of many expressions at once: the hot loop of Newton and IDA.
 //
 // Design: a tape is the topological order of all its outputs' nodes flattened into an array
-// of fixed-size instructions over one contiguous register file (one double per node). Each
-// shared subexpression is a single instruction, so it is computed once per evaluation;
-// constants are preloaded registers. Evaluation is a single switch over the instructions:
-// no virtual calls, no recursion, no allocation (native calls gather their arguments into a
-// preallocated scratch area). The trade-off is one register per node rather than a
-// register allocator: memory is proportional to the tape, which stays in cache for the
-// block and system sizes a mode has. A tape copies the native functions it calls, so it
-// does not refer back to its pool after compilation. Evaluation mutates the register file:
-// use one tape per thread.
+// of fixed-size instructions, evaluated by a single switch: no virtual calls, no recursion,
+// no allocation (native calls gather their arguments into a preallocated scratch area). Each
+// shared subexpression is a single instruction, so it is computed once per evaluation.
+//
+// Operands name a value by kind and index: a register, an output already written, y, y',
+// a parameter, a constant or t. Leaves are therefore no instructions (an operation reads
+// y[i] or a constant where it is), and an output is written by the instruction that computes
+// it straight into the caller's array. Registers hold the remaining intermediate values and
+// are allocated by liveness: a register is free again after the last instruction that reads
+// it, so the register file stays a few dozen doubles (in L1) however large the tape; before,
+// each node had a register of its own and a residual of 100,000 unknowns walked through
+// megabytes of them. A few common patterns are one instruction: a * b + c, c + a * b,
+// a * b - c, c - a * b (the product is rounded to double first: no fused multiply-add, the
+// file is compiled with -ffp-contract=off, so the result is bit for bit the unfused one), and
+// a sum or difference with a negated operand (x + (-y) is x - y, exactly). A product or
+// negation is folded into its user only when that user is its one reader, so nothing is
+// computed twice. A tape copies the native functions it calls, so it does not refer back to
+// its pool after compilation. Evaluation mutates the register file: use one tape per thread.
 #pragma once
 
 #include <cstdint>
@@ -31,25 +40,39 @@ class Tape {
   /// the kinds of slot the tape does not read (see `max_var_slot()` and friends).
   void evaluate(const double* y, const double* yp, const double* params, double t, double* out);
 
-  std::size_t num_outputs() const { return outputs_.size(); }
+  std::size_t num_outputs() const { return num_outputs_; }
   std::size_t num_instructions() const { return code_.size(); }
+  /// Registers for intermediate values (after reuse by liveness).
+  std::size_t num_registers() const { return regs_.size(); }
   /// Largest slot read of each kind, -1 when none (callers check their buffer sizes).
   int max_var_slot() const { return max_var_; }
   int max_der_slot() const { return max_der_; }
   int max_param_slot() const { return max_param_; }
 
  private:
+  // An operand: kind in the top kKindBits bits, index below (see tape.cc).
+  using Operand = std::uint32_t;
   struct Instr {
-    Op op;
-    std::int32_t dst, a, b, c, aux;
+    std::uint8_t op;  // a TapeOp (tape.cc)
+    Operand dst, a, b, c;
+  };
+  struct Call {
+    std::int32_t native, first_arg, arity, partial;  // partial: -1 for the value
+  };
+  struct Copy {
+    std::int32_t out;
+    Operand from;
   };
   std::vector<Instr> code_;
   std::vector<double> regs_;
-  std::vector<std::int32_t> outputs_;   // register of each output
-  std::vector<std::int32_t> arg_regs_;  // native call arguments, by offset
+  std::vector<double> consts_;
+  std::vector<Copy> copies_;  // outputs no instruction writes (leaves, repeated outputs)
+  std::vector<Call> calls_;
+  std::vector<Operand> call_args_;
   std::vector<NativeFunction> natives_;
   std::vector<double> scratch_args_;
   std::vector<double> scratch_grad_;
+  std::size_t num_outputs_ = 0;
   int max_var_ = -1;
   int max_der_ = -1;
   int max_param_ = -1;
@@ -83,7 +106,9 @@ class JacobianTape {
  private:
   Tape tape_;
   std::vector<int> row_, col_, col_start_;
-  std::vector<std::int32_t> dy_out_, dyp_out_;  // tape output of each partial, -1 if zero
+  // Each partial's value in out_, -1 if zero: the tape's outputs first, then the partials
+  // that fold to a constant (stored once at compilation, not evaluated).
+  std::vector<std::int32_t> dy_out_, dyp_out_;
   std::vector<double> out_;
   std::size_t num_rows_ = 0;
   std::size_t num_cols_ = 0;
