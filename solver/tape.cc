@@ -30,20 +30,22 @@ constexpr std::uint32_t operand(Kind kind, std::size_t index) {
 }
 
 enum class TapeOp : std::uint8_t {
-  kNeg,     // -a
-  kAdd,     // a + b
-  kSub,     // a - b
-  kMul,     // a * b
-  kDiv,     // a / b
-  kMulAdd,  // a * b + c
-  kAddMul,  // c + a * b
-  kMulSub,  // a * b - c
-  kSubMul,  // c - a * b
-  kPowInt,  // powi(a, c as int32)
-  kSelect,  // c != 0 ? a : b
-  kUnary,   // apply_unary(Op(c), a)
-  kBinary,  // apply_binary(Op(c), a, b)
-  kCall,    // calls_[c]: a native function's value or one partial derivative
+  kNeg,        // -a
+  kAdd,        // a + b
+  kSub,        // a - b
+  kMul,        // a * b
+  kDiv,        // a / b
+  kMulAdd,     // a * b + c
+  kAddMul,     // c + a * b
+  kMulSub,     // a * b - c
+  kSubMul,     // c - a * b
+  kMulAddMul,  // a * b + e * f, (e, f) = products_[c]
+  kMulSubMul,  // a * b - e * f
+  kPowInt,     // powi(a, c as int32)
+  kSelect,     // c != 0 ? a : b
+  kUnary,      // apply_unary(Op(c), a)
+  kBinary,     // apply_binary(Op(c), a, b)
+  kCall,       // calls_[c]: a native function's value or one partial derivative
 };
 
 bool is_leaf(Op op) {
@@ -64,6 +66,7 @@ struct Pending {
   std::int32_t self;
   std::int32_t a = -1, b = -1, c = -1;
   std::uint32_t imm = 0;
+  std::int32_t d = -1;  // the second product's second factor (kMulAddMul, kMulSubMul)
 };
 
 }  // namespace
@@ -135,7 +138,12 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
         in.a = a;
         break;
       case Op::kAdd:
-        if (foldable(a, Op::kMul)) {
+        if (foldable(a, Op::kMul) && foldable(b, Op::kMul)) {
+          fold(TapeOp::kMulAddMul, b, -1);  // c, d: the second product
+          in.c = in.a;
+          in.d = in.b;
+          fold(TapeOp::kMulAddMul, a, in.c);
+        } else if (foldable(a, Op::kMul)) {
           fold(TapeOp::kMulAdd, a, b);
         } else if (foldable(b, Op::kMul)) {
           fold(TapeOp::kAddMul, b, a);
@@ -152,7 +160,12 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
         }
         break;
       case Op::kSub:
-        if (foldable(b, Op::kMul)) {
+        if (foldable(a, Op::kMul) && foldable(b, Op::kMul)) {
+          fold(TapeOp::kMulSubMul, b, -1);
+          in.c = in.a;
+          in.d = in.b;
+          fold(TapeOp::kMulSubMul, a, in.c);
+        } else if (foldable(b, Op::kMul)) {
           fold(TapeOp::kSubMul, b, a);
         } else if (foldable(a, Op::kMul)) {
           fold(TapeOp::kMulSub, a, b);
@@ -206,7 +219,7 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
   std::vector<std::int32_t> last_read(count, -1);
   for (std::size_t k = 0; k < pending.size(); ++k) {
     const Pending& in = pending[k];
-    for (std::int32_t p : {in.a, in.b, in.c}) {
+    for (std::int32_t p : {in.a, in.b, in.c, in.d}) {
       if (p >= 0) last_read[static_cast<std::size_t>(p)] = static_cast<std::int32_t>(k);
     }
     if (in.op == TapeOp::kCall) {
@@ -261,6 +274,10 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
         p.op == TapeOp::kCall) {
       in.c = p.imm;
     }
+    if (p.op == TapeOp::kMulAddMul || p.op == TapeOp::kMulSubMul) {
+      in.c = static_cast<std::uint32_t>(tape.products_.size());
+      tape.products_.emplace_back(at(p.c), at(p.d));
+    }
     if (p.op == TapeOp::kCall) {
       Call& call = tape.calls_[p.imm];
       call.first_arg = static_cast<std::int32_t>(tape.call_args_.size());
@@ -277,6 +294,7 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
     release(p.a);
     release(p.b);
     release(p.c);
+    release(p.d);
     if (p.op == TapeOp::kCall) {
       for (std::int32_t q : call_args[p.imm]) release(q);
     }
@@ -352,6 +370,20 @@ void Tape::evaluate(const double* y, const double* yp, const double* params, dou
       case TapeOp::kSubMul: {
         const double m = in(x.a) * in(x.b);
         d = in(x.c) - m;
+        break;
+      }
+      case TapeOp::kMulAddMul: {
+        const auto [e, f] = products_[x.c];
+        const double m = in(x.a) * in(x.b);
+        const double n = in(e)*in(f);
+        d = m + n;
+        break;
+      }
+      case TapeOp::kMulSubMul: {
+        const auto [e, f] = products_[x.c];
+        const double m = in(x.a) * in(x.b);
+        const double n = in(e)*in(f);
+        d = m - n;
         break;
       }
       case TapeOp::kPowInt:

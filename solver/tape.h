@@ -13,9 +13,10 @@
 // it, so the register file stays a few dozen doubles (in L1) however large the tape; before,
 // each node had a register of its own and a residual of 100,000 unknowns walked through
 // megabytes of them. A few common patterns are one instruction: a * b + c, c + a * b,
-// a * b - c, c - a * b (the product is rounded to double first: no fused multiply-add, the
-// file is compiled with -ffp-contract=off, so the result is bit for bit the unfused one), and
-// a sum or difference with a negated operand (x + (-y) is x - y, exactly). A product or
+// a * b - c, c - a * b, a * b + e * f, a * b - e * f (each product is rounded to double
+// first: no fused multiply-add, the file is compiled with -ffp-contract=off, so the result is
+// bit for bit the unfused one), and a sum or difference with a negated operand (x + (-y) is
+// x - y, exactly). A product or
 // negation is folded into its user only when that user is its one reader, so nothing is
 // computed twice. A tape copies the native functions it calls, so it does not refer back to
 // its pool after compilation. Evaluation mutates the register file: use one tape per thread.
@@ -23,6 +24,7 @@
 
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "solver/expr.h"
@@ -67,6 +69,7 @@ class Tape {
   std::vector<double> regs_;
   std::vector<double> consts_;
   std::vector<Copy> copies_;  // outputs no instruction writes (leaves, repeated outputs)
+  std::vector<std::pair<Operand, Operand>> products_;  // second products of fused sums
   std::vector<Call> calls_;
   std::vector<Operand> call_args_;
   std::vector<NativeFunction> natives_;

@@ -529,14 +529,16 @@ TEST(TapeFusionTest, PatternsAreOneInstructionAndBitIdentical) {
     std::size_t instructions;
   };
   const std::vector<Case> cases{
-      {p.add(p.mul(a, b), c), 1},                  // a * b + c
-      {p.add(c, p.mul(a, b)), 1},                  // c + a * b
-      {p.sub(p.mul(a, b), c), 1},                  // a * b - c
-      {p.sub(c, p.mul(a, b)), 1},                  // c - a * b
-      {p.add(c, p.neg(p.unary(Op::kSin, a))), 2},  // c + (-sin a): sin, then c - sin a
-      {p.add(p.neg(p.unary(Op::kSin, a)), c), 2},  // (-sin a) + c
-      {p.sub(c, p.neg(p.unary(Op::kSin, a))), 2},  // c - (-sin a)
-      {p.mul(p.constant(3.0), p.var(0)), 1},       // a constant times a load
+      {p.add(p.mul(a, b), c), 1},                   // a * b + c
+      {p.add(c, p.mul(a, b)), 1},                   // c + a * b
+      {p.sub(p.mul(a, b), c), 1},                   // a * b - c
+      {p.sub(c, p.mul(a, b)), 1},                   // c - a * b
+      {p.add(p.mul(a, b), p.mul(c, p.var(0))), 1},  // a * b + c * y0
+      {p.sub(p.mul(a, b), p.mul(c, p.var(0))), 1},  // a * b - c * y0
+      {p.add(c, p.neg(p.unary(Op::kSin, a))), 2},   // c + (-sin a): sin, then c - sin a
+      {p.add(p.neg(p.unary(Op::kSin, a)), c), 2},   // (-sin a) + c
+      {p.sub(c, p.neg(p.unary(Op::kSin, a))), 2},   // c - (-sin a)
+      {p.mul(p.constant(3.0), p.var(0)), 1},        // a constant times a load
   };
   // Chosen so that a fused multiply-add would differ: a b = 1 - 2^-60 rounds to 1, so
   // a b - 1 is 0 when the product is rounded first and -2^-60 under contraction.
