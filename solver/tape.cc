@@ -427,19 +427,26 @@ JacobianTape JacobianTape::compile(ExprPool& pool, std::span<const ExprId> rows,
       throw std::invalid_argument(fmt::format("JacobianTape: unknown {} twice", unknowns[j]));
     }
   }
-  // Candidate rows of each column from the incidence of each row.
-  std::vector<std::vector<int>> rows_of(unknowns.size());
+  // Candidate rows of each column from the incidence of each row, with the kinds of slot the
+  // row reads (kReadsVar, kReadsDer): a row is differentiated only by the slots it reads
+  // (the partial by any other slot is zero).
+  constexpr int kReadsVar = 1, kReadsDer = 2;
+  std::vector<std::vector<std::pair<int, int>>> rows_of(unknowns.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
     Incidence inc = incidence(pool, rows[i]);
-    auto note = [&](int slot) {
+    auto note = [&](int slot, int kind) {
       auto it = col_of.find(slot);
       if (it == col_of.end()) return;
       auto& list = rows_of[static_cast<std::size_t>(it->second)];
-      if (list.empty() || list.back() != static_cast<int>(i)) list.push_back(static_cast<int>(i));
+      if (list.empty() || list.back().first != static_cast<int>(i)) {
+        list.emplace_back(static_cast<int>(i), kind);
+      } else {
+        list.back().second |= kind;
+      }
     };
-    for (int v : inc.vars) note(v);
+    for (int v : inc.vars) note(v, kReadsVar);
     if (with_derivatives) {
-      for (int v : inc.ders) note(v);
+      for (int v : inc.ders) note(v, kReadsDer);
     }
   }
   std::vector<ExprId> outputs;
@@ -458,10 +465,10 @@ JacobianTape JacobianTape::compile(ExprPool& pool, std::span<const ExprId> rows,
   for (std::size_t j = 0; j < unknowns.size(); ++j) {
     Differentiator dy(pool, Slot::var(unknowns[j]));
     Differentiator dyp(pool, Slot::der(unknowns[j]));
-    for (int i : rows_of[j]) {
+    for (auto [i, reads] : rows_of[j]) {
       ExprId row = rows[static_cast<std::size_t>(i)];
-      ExprId a = dy(row);
-      ExprId b = with_derivatives ? dyp(row) : pool.zero();
+      ExprId a = (reads & kReadsVar) != 0 ? dy(row) : pool.zero();
+      ExprId b = (reads & kReadsDer) != 0 ? dyp(row) : pool.zero();
       if (a == pool.zero() && b == pool.zero()) continue;
       jac.row_.push_back(i);
       jac.col_.push_back(static_cast<int>(j));
