@@ -39,6 +39,10 @@ enum class TapeOp : std::uint8_t {
   kAddMul,     // c + a * b
   kMulSub,     // a * b - c
   kSubMul,     // c - a * b
+  kDivAdd,     // a / b + c
+  kAddDiv,     // c + a / b
+  kDivSub,     // a / b - c
+  kSubDiv,     // c - a / b
   kMulAddMul,  // a * b + e * f, (e, f) = products_[c]
   kMulSubMul,  // a * b - e * f
   kPowInt,     // powi(a, c as int32)
@@ -129,7 +133,7 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
       const Node& m = node_at(into);
       in.op = op;
       in.a = pos(m.a);
-      in.b = m.op == Op::kMul ? pos(m.b) : -1;
+      in.b = m.op == Op::kMul || m.op == Op::kDiv ? pos(m.b) : -1;
       in.c = other;
     };
     switch (n.op) {
@@ -147,6 +151,10 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
           fold(TapeOp::kMulAdd, a, b);
         } else if (foldable(b, Op::kMul)) {
           fold(TapeOp::kAddMul, b, a);
+        } else if (foldable(a, Op::kDiv)) {
+          fold(TapeOp::kDivAdd, a, b);
+        } else if (foldable(b, Op::kDiv)) {
+          fold(TapeOp::kAddDiv, b, a);
         } else if (foldable(b, Op::kNeg)) {  // a + (-x) is a - x
           fold(TapeOp::kSub, b, -1);
           in.b = in.a;
@@ -169,6 +177,10 @@ Tape Tape::compile(const ExprPool& pool, std::span<const ExprId> outputs) {
           fold(TapeOp::kSubMul, b, a);
         } else if (foldable(a, Op::kMul)) {
           fold(TapeOp::kMulSub, a, b);
+        } else if (foldable(b, Op::kDiv)) {
+          fold(TapeOp::kSubDiv, b, a);
+        } else if (foldable(a, Op::kDiv)) {
+          fold(TapeOp::kDivSub, a, b);
         } else if (foldable(b, Op::kNeg)) {  // a - (-x) is a + x
           fold(TapeOp::kAdd, b, -1);
           in.b = in.a;
@@ -370,6 +382,26 @@ void Tape::evaluate(const double* y, const double* yp, const double* params, dou
       case TapeOp::kSubMul: {
         const double m = in(x.a) * in(x.b);
         d = in(x.c) - m;
+        break;
+      }
+      case TapeOp::kDivAdd: {
+        const double q = in(x.a) / in(x.b);
+        d = q + in(x.c);
+        break;
+      }
+      case TapeOp::kAddDiv: {
+        const double q = in(x.a) / in(x.b);
+        d = in(x.c) + q;
+        break;
+      }
+      case TapeOp::kDivSub: {
+        const double q = in(x.a) / in(x.b);
+        d = q - in(x.c);
+        break;
+      }
+      case TapeOp::kSubDiv: {
+        const double q = in(x.a) / in(x.b);
+        d = in(x.c) - q;
         break;
       }
       case TapeOp::kMulAddMul: {

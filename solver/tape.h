@@ -13,13 +13,13 @@
 // it, so the register file stays a few dozen doubles (in L1) however large the tape; before,
 // each node had a register of its own and a residual of 100,000 unknowns walked through
 // megabytes of them. A few common patterns are one instruction: a * b + c, c + a * b,
-// a * b - c, c - a * b, a * b + e * f, a * b - e * f (each product is rounded to double
-// first: no fused multiply-add, the file is compiled with -ffp-contract=off, so the result is
-// bit for bit the unfused one), and a sum or difference with a negated operand (x + (-y) is
-// x - y, exactly). A product or
-// negation is folded into its user only when that user is its one reader, so nothing is
-// computed twice. A tape copies the native functions it calls, so it does not refer back to
-// its pool after compilation. Evaluation mutates the register file: use one tape per thread.
+// a * b - c, c - a * b, a * b + e * f, a * b - e * f, the same four with a / b (each product
+// or quotient is rounded to double first: no fused multiply-add, the file is compiled with
+// -ffp-contract=off, so the result is bit for bit the unfused one), and a sum or difference
+// with a negated operand (x + (-y) is x - y, exactly). A product, quotient or negation is
+// folded into its user only when that user is its one reader, so nothing is computed twice. A tape
+// copies the native functions it calls, so it does not refer back to its pool after compilation.
+// Evaluation mutates the register file: use one tape per thread.
 #pragma once
 
 #include <cstdint>

@@ -533,6 +533,10 @@ TEST(TapeFusionTest, PatternsAreOneInstructionAndBitIdentical) {
       {p.add(c, p.mul(a, b)), 1},                   // c + a * b
       {p.sub(p.mul(a, b), c), 1},                   // a * b - c
       {p.sub(c, p.mul(a, b)), 1},                   // c - a * b
+      {p.add(p.div(a, b), c), 1},                   // a / b + c
+      {p.add(c, p.div(a, b)), 1},                   // c + a / b
+      {p.sub(p.div(a, b), c), 1},                   // a / b - c
+      {p.sub(c, p.div(a, b)), 1},                   // c - a / b
       {p.add(p.mul(a, b), p.mul(c, p.var(0))), 1},  // a * b + c * y0
       {p.sub(p.mul(a, b), p.mul(c, p.var(0))), 1},  // a * b - c * y0
       {p.add(c, p.neg(p.unary(Op::kSin, a))), 2},   // c + (-sin a): sin, then c - sin a
