@@ -39,7 +39,9 @@ class Tape {
   static Tape compile(const ExprPool& pool, std::span<const ExprId> outputs);
 
   /// Evaluates every output into `out[0 .. num_outputs())`. Null pointers are allowed for
-  /// the kinds of slot the tape does not read (see `max_var_slot()` and friends).
+  /// the kinds of slot the tape does not read (see `max_var_slot()` and friends). `out` must
+  /// not overlap `y`, `yp` or `params`: outputs are written (and read back) during the
+  /// evaluation, not at its end.
   void evaluate(const double* y, const double* yp, const double* params, double t, double* out);
 
   std::size_t num_outputs() const { return num_outputs_; }
