@@ -221,6 +221,9 @@ constexpr size_t kMaxCachedComponents = 4096;
 // of a hundred rovers has about 10,000 equations; an entry is a few slots (under 100
 // bytes), so this is about 3 MB at most.
 constexpr size_t kMaxCachedIncidences = size_t{1} << 15;
+// The least base of the point pool's derivative slots (Engine::Impl::deriv_base): a small
+// model's slots stay below 2 * 1024; a larger one doubles it as it grows.
+constexpr size_t kMinDerivativeBase = 1024;
 // The root filter (interval_phase, with root_filter.h) uses on_boundary and kCatchUpTime
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
@@ -256,8 +259,18 @@ struct Engine::Impl {
   std::vector<lang::SourceRange> recent_guards;
   long local_counter = 0;
 
-  // The point-phase expression pool: Var(i) is variable i, Var(n + i) its derivative.
+  // The point-phase expression pool: Var(i) is variable i, Var(deriv_base() + i) its
+  // derivative. The base is a power of two at least nvars() (and kMinDerivativeBase),
+  // raised only when the model outgrows it: with Var(n + i), used before, each command's
+  // fresh variables moved every derivative's slot, so every instant interned its whole
+  // system again (the pool grew by about 75 KB a command of a rover on patrol).
   solver::ExprPool point_pool;
+  size_t derivative_base = 0;
+  size_t deriv_base() {
+    while (derivative_base < nvars())
+      derivative_base = std::max(kMinDerivativeBase, 2 * derivative_base);
+    return derivative_base;
+  }
   // An instant's equations split into independent components (no unknown in common: ten
   // rovers are ten components, or more), each solved by its own PointSolver, cached by its
   // own equations and unknowns (point_key), so that an instant that changes one rover's

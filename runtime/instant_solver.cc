@@ -272,7 +272,7 @@ solver::ExprId Engine::Impl::lower_point(const Expr& e, const Env& env, bool int
   LowerContext lc{point_pool,
                   c,
                   [&](int v) { return point_pool.var(v); },
-                  [&](int v) { return point_pool.var(static_cast<int>(nvars()) + v); },
+                  [&](int v) { return point_pool.var(static_cast<int>(deriv_base()) + v); },
                   [&](int v) { return interval ? point_pool.var(v) : point_pool.param(v); },
                   {}};
   return lower(e, env, lc);
@@ -284,9 +284,9 @@ RunError Engine::Impl::structure_error(const std::string& what, const std::vecto
       eq_idx.empty() ? lang::SourceRange{} : eqs[static_cast<size_t>(eq_idx[0])].range;
   std::string vars_text;
   for (int s : var_slots) {
-    size_t n = nvars();
-    std::string name = static_cast<size_t>(s) >= n
-                           ? model.vars[static_cast<size_t>(s) - n].path + "'"
+    const size_t d0 = deriv_base();
+    std::string name = static_cast<size_t>(s) >= d0
+                           ? model.vars[static_cast<size_t>(s) - d0].path + "'"
                            : model.vars[static_cast<size_t>(s)].path;
     vars_text += (vars_text.empty() ? "" : ", ") + name;
   }
@@ -312,6 +312,7 @@ void Engine::Impl::solve_reals() {
   component_solving.clear();
   values_left_to_interval = false;
   size_t n = nvars();
+  const size_t d0 = deriv_base();  // x' of variable i is slot d0 + i
   std::vector<solver::ExprId> res;
   std::vector<int> eq_of;                  // res index -> eqs index
   std::vector<std::vector<int>> mentions;  // the slots each reads, ascending
@@ -337,14 +338,14 @@ void Engine::Impl::solve_reals() {
   }
   // Each slot once (a flag per slot), then the unknowns as one sorted set.
   std::vector<int> unknown_slots;
-  std::vector<char> fixed_candidate(2 * n, 0);  // by slot
+  std::vector<char> fixed_candidate(d0 + n, 0);  // by slot
   {
-    std::vector<char> seen(2 * n, 0);
+    std::vector<char> seen(d0 + n, 0);
     for (const auto& m : mentions) {
       for (int s : m) {
         if (seen[static_cast<size_t>(s)]) continue;
         seen[static_cast<size_t>(s)] = 1;
-        if (static_cast<size_t>(s) >= n) {
+        if (static_cast<size_t>(s) >= d0) {
           unknown_slots.push_back(s);  // a derivative
           continue;
         }
@@ -417,10 +418,10 @@ void Engine::Impl::solve_reals() {
           // (docs/index_reduction.md), and so are the derivatives and algebraic variables
           // that only its derivatives determine (the multiplier, the accelerations).
           {
-            std::vector<double> at(2 * n), left(n);
+            std::vector<double> at(d0 + n), left(n);
             for (size_t i = 0; i < n; ++i) {
               at[i] = model.vars[i].value;
-              at[n + i] = model.vars[i].deriv;
+              at[d0 + i] = model.vars[i].deriv;
               left[i] = model.vars[i].left;
             }
             std::set<int> holding;
@@ -568,10 +569,10 @@ void Engine::Impl::solve_reals() {
         continue;
       }
     }
-    std::vector<double> y(2 * n);
+    std::vector<double> y(d0 + n);
     for (size_t i = 0; i < n; ++i) {
       y[i] = model.vars[i].value;
-      y[n + i] = model.vars[i].deriv;
+      y[d0 + i] = model.vars[i].deriv;
     }
     // A constraint set aside because it holds is a decision on values, not on structure.
     if (!incomplete && !state_constraints_hold && !decisions.count(key0)) {
@@ -614,8 +615,8 @@ void Engine::Impl::solve_reals() {
     }
     for (int s : unk) {
       double v = y[static_cast<size_t>(s)];
-      if (static_cast<size_t>(s) >= n) {
-        model.vars[static_cast<size_t>(s) - n].deriv = v;
+      if (static_cast<size_t>(s) >= d0) {
+        model.vars[static_cast<size_t>(s) - d0].deriv = v;
       } else {
         model.vars[static_cast<size_t>(s)].value = v;
       }
@@ -628,7 +629,7 @@ void Engine::Impl::solve_reals() {
       std::vector<int> solved;
       for (size_t j = 0; j < part.slots.size(); ++j) {
         const auto s = static_cast<size_t>(part.slots[j]);
-        const int v = static_cast<int>(s >= n ? s - n : s);
+        const int v = static_cast<int>(s >= d0 ? s - d0 : s);
         if (j < part.unknowns) {
           solved.push_back(v);
           component_solving[v] = c;

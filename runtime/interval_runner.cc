@@ -11,6 +11,7 @@ namespace hcc::runtime {
 bool Engine::Impl::repair_with_newton(const ModeParts& parts, Mode& mode) {
   if (mode.reduction) return false;  // its unknowns are not the model's (IDACalcIC only)
   size_t n = nvars();
+  const size_t d0 = deriv_base();
   std::vector<solver::ExprId> res;
   for (const auto& q : parts.eqs) {
     res.push_back(point_pool.sub(lower_point(*q.expr->a, *q.env, true),
@@ -18,28 +19,28 @@ bool Engine::Impl::repair_with_newton(const ModeParts& parts, Mode& mode) {
   }
   for (int v : mode.links) {
     int below = model.vars[static_cast<size_t>(v)].derivative_of;
-    res.push_back(point_pool.sub(point_pool.var(static_cast<int>(n) + below), point_pool.var(v)));
+    res.push_back(point_pool.sub(point_pool.var(static_cast<int>(d0) + below), point_pool.var(v)));
   }
   const auto& differential = mode.ida->differential();
   std::vector<int> unk;
   for (size_t k = 0; k < mode.unknowns.size(); ++k) {
     int v = mode.unknowns[k];
     if (v < 0) continue;
-    unk.push_back(k < differential.size() && differential[k] ? static_cast<int>(n) + v : v);
+    unk.push_back(k < differential.size() && differential[k] ? static_cast<int>(d0) + v : v);
   }
   std::sort(unk.begin(), unk.end());
   try {
     solver::PointSolver ps(point_pool, res, unk);
-    std::vector<double> y(2 * n), left(n);
+    std::vector<double> y(d0 + n), left(n);
     for (size_t i = 0; i < n; ++i) {
       y[i] = model.vars[i].value;
-      y[n + i] = model.vars[i].deriv;
+      y[d0 + i] = model.vars[i].deriv;
       left[i] = model.vars[i].value;
     }
     if (!ps.solve(y.data(), nullptr, left.data(), t).ok()) return false;
     for (int s : unk) {
-      if (static_cast<size_t>(s) >= n) {
-        model.vars[static_cast<size_t>(s) - n].deriv = y[static_cast<size_t>(s)];
+      if (static_cast<size_t>(s) >= d0) {
+        model.vars[static_cast<size_t>(s) - d0].deriv = y[static_cast<size_t>(s)];
       } else {
         model.vars[static_cast<size_t>(s)].value = y[static_cast<size_t>(s)];
       }
@@ -126,6 +127,7 @@ void Engine::Impl::hold_still_states(const ModeParts& parts) {
 
 void Engine::Impl::algebraic_rates(const ModeParts& parts) {
   size_t n = nvars();
+  const size_t d0 = deriv_base();
   std::vector<solver::ExprId> res;
   std::set<int> unknown, algebraic;
   for (const auto& q : parts.eqs) {
@@ -133,7 +135,7 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
                             lower_point(*q.expr->b, *q.env, true));
     res.push_back(r);
     for (int s : solver::incidence(point_pool, r).vars) {
-      if (static_cast<size_t>(s) >= n) {
+      if (static_cast<size_t>(s) >= d0) {
         unknown.insert(s);  // a derivative
         continue;
       }
@@ -148,12 +150,12 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
   const PointPlan* plan = point_plan(res, unk, nullptr);
   if (plan == nullptr) return;  // not square here: IDA's repair will say what is wrong
   const double h = 1e-7 * (1.0 + std::abs(t));
-  std::vector<double> y0(2 * n), y1(2 * n), left(n);
+  std::vector<double> y0(d0 + n), y1(d0 + n), left(n);
   for (size_t i = 0; i < n; ++i) {
     y0[i] = model.vars[i].value;
-    y0[n + i] = model.vars[i].deriv;
+    y0[d0 + i] = model.vars[i].deriv;
     y1[i] = y0[i] + (model.vars[i].has_derivative ? h * model.vars[i].deriv : 0.0);
-    y1[n + i] = y0[n + i];
+    y1[d0 + i] = y0[d0 + i];
     left[i] = y0[i];
   }
   if (!solve_plan(*plan, y0.data(), nullptr, left.data(), t).ok()) return;

@@ -13,6 +13,7 @@ namespace hcc::runtime {
 Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   // Lower into a scratch pool first to find the unknowns and a key for the cache.
   size_t n = nvars();
+  const size_t d0 = deriv_base();  // x' of variable i is point slot d0 + i
   std::set<int> mentioned;
   std::vector<solver::ExprId> scratch;
   for (const auto& q : parts.eqs) {
@@ -20,13 +21,13 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
                             lower_point(*q.expr->b, *q.env, true));
     scratch.push_back(r);
     for (int s : solver::incidence(point_pool, r).vars) {
-      mentioned.insert(static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s);
+      mentioned.insert(static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s);
     }
   }
   std::set<int> derived;  // variables whose derivative an equation of the mode mentions
   for (auto r : scratch) {
     for (int s : solver::incidence(point_pool, r).vars) {
-      if (static_cast<size_t>(s) >= n) derived.insert(s - static_cast<int>(n));
+      if (static_cast<size_t>(s) >= d0) derived.insert(s - static_cast<int>(d0));
     }
   }
   // A variable that holds a derivative (x' when x'' is written, Variable::derivative_of)
@@ -67,17 +68,17 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   // Equations over held, discrete or bool variables only are constant during the
   // interval: they must already hold (then they are dropped), else say which.
   {
-    std::vector<double> y(2 * n);
+    std::vector<double> y(d0 + n);
     for (size_t i = 0; i < n; ++i) {
       y[i] = model.vars[i].value;
-      y[n + i] = model.vars[i].deriv;
+      y[d0 + i] = model.vars[i].deriv;
     }
     std::vector<Equation> kept;
     std::vector<solver::ExprId> kept_scratch;
     for (size_t k = 0; k < parts.eqs.size(); ++k) {
       bool has_unknown = false;
       for (int s : solver::incidence(point_pool, scratch[k]).vars) {
-        int v = static_cast<size_t>(s) >= n ? s - static_cast<int>(n) : s;
+        int v = static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s;
         if (unknown_set.count(v)) has_unknown = true;
       }
       if (has_unknown) {
@@ -102,10 +103,10 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   // `?:` take the branch that holds now, and their switching functions end the interval.
   // The key is made of the frozen equations, so each pattern of branches is its own mode.
   {
-    std::vector<double> y(2 * n), rate(2 * n, 0.0);
+    std::vector<double> y(d0 + n), rate(d0 + n, 0.0);
     for (size_t i = 0; i < n; ++i) {
       y[i] = model.vars[i].value;
-      y[n + i] = model.vars[i].deriv;
+      y[d0 + i] = model.vars[i].deriv;
       rate[i] = model.vars[i].deriv;
     }
     try {
