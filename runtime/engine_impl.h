@@ -636,6 +636,7 @@ struct Engine::Impl {
   // Could something not yet run at this instant make the guard of default `a` hold? Only a
   // body that can still run (pending_tells) and tells what the guard reads.
   bool guard_could_change(const Ask& a);
+  std::optional<PendingTells> batch_pending;  // for the defaults of one round (point_phase)
 
   // The next default decision: the given one when replaying, else fire.
   bool decide_default(const Ask& a);

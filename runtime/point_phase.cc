@@ -519,6 +519,11 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     // it cannot reach (as above) in the same round.
     pass = 0;
     const size_t defaults_before = asks.size();
+    batch_pending.reset();
+    struct ResetBatch {
+      std::optional<PendingTells>& p;
+      ~ResetBatch() { p.reset(); }
+    } reset_batch{batch_pending};
     for (size_t i = 0; i < asks.size() && may_go_on(i, defaults_before); ++i) {
       Ask& a = asks[i];
       bool has_default = a.node->kind == NodeKind::kUnless || a.node->else_body;
@@ -527,6 +532,10 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
       if (!eval_bool(*a.node->expr, *a.env, c)) {
         Ask copy = a;
         if (!independent(*copy.node->expr, *copy.env)) continue;
+        // A default after the first of the round is judged against what was pending after
+        // the first (its guard reads nothing the round's firings reach, so they cannot
+        // change what could tell it): one pending_tells a round, not one a default.
+        if (progress && !batch_pending) batch_pending = pending_tells(false);
         if (!decide_default(copy)) {
           asks[i].skipped = true;  // assumed to hold at quiescence (checked below)
           progress = true;
@@ -736,6 +745,10 @@ bool Engine::Impl::body_tells(const Node& n, const EnvPtr& env, std::set<int>& v
 }
 
 bool Engine::Impl::guard_could_change(const Ask& a) {
+  if (batch_pending) {
+    return !settled(*a.node->expr, a.env, {a.node->body.get(), a.node->else_body.get()},
+                    *batch_pending);
+  }
   return !settled(*a.node->expr, a.env, {a.node->body.get(), a.node->else_body.get()},
                   pending_tells(false));
 }
