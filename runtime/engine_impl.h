@@ -196,15 +196,26 @@ constexpr size_t kMaxCachedModes = 64;
 // than `bound` remain, calling `before_erase(entry)` first; returns how many it erased.
 template <class Map, class LastUsed, class BeforeErase>
 long evict_least_recent(Map& cache, size_t bound, LastUsed last_used, BeforeErase before_erase) {
+  if (cache.empty() || cache.size() < bound) return 0;
+  // The uses are distinct counters: the (size - bound + 1) smallest go, found in one
+  // selection (an instant of a 10,000-mass chain has 20,000 components, and erasing them
+  // one scan each took a minute).
+  const size_t excess = cache.size() - (bound == 0 ? 0 : bound - 1);
+  std::vector<long> uses;
+  uses.reserve(cache.size());
+  for (const auto& e : cache) uses.push_back(last_used(e));
+  std::nth_element(uses.begin(), uses.begin() + static_cast<std::ptrdiff_t>(excess - 1),
+                   uses.end());
+  const long cutoff = uses[excess - 1];
   long erased = 0;
-  while (!cache.empty() && cache.size() >= bound) {
-    auto oldest = cache.begin();
-    for (auto it = cache.begin(); it != cache.end(); ++it) {
-      if (last_used(*it) < last_used(*oldest)) oldest = it;
+  for (auto it = cache.begin(); it != cache.end();) {
+    if (last_used(*it) <= cutoff) {
+      before_erase(*it);
+      it = cache.erase(it);
+      ++erased;
+    } else {
+      ++it;
     }
-    before_erase(*oldest);
-    cache.erase(oldest);
-    ++erased;
   }
   return erased;
 }
@@ -305,8 +316,9 @@ struct Engine::Impl {
   PointPlan* point_plan(const std::vector<solver::ExprId>& res, const std::vector<int>& unk,
                         solver::StructureResult* parts);
   /// One independent component as an instant's rounds meet it again and again (the same
-  /// residuals and unknowns each time another part of the instant changes): its slots,
-  /// renamed residuals and solver key when well-determined, its parts when not.
+  /// residuals and unknowns each time another part of the instant changes): its parts when
+  /// not well-determined; when it is, its slots, renamed residuals and solver key, filled
+  /// when a plan is first made with it (rename_component).
   struct ComponentEntry {
     bool well_determined = true;
     std::vector<int> slots;  // as PointPlan::Part::slots
@@ -319,6 +331,9 @@ struct Engine::Impl {
   std::unordered_map<std::vector<int>, ComponentEntry, VectorHash> component_cache;
   ComponentEntry analyse_component(const std::vector<solver::ExprId>& res,
                                    const std::vector<int>& members, const std::vector<int>& unk);
+  // Fills a well-determined entry's slots, renamed residuals and solver key.
+  void rename_component(ComponentEntry& entry, const std::vector<solver::ExprId>& res,
+                        const std::vector<int>& members, const std::vector<int>& unk);
   std::vector<int> slot_position;  // point_plan's scratch: slot -> position in unk, or -1
   /// Solves with a plan, component by component; on failure the result's equations are
   /// positions in the plan's residuals.

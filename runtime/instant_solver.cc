@@ -116,7 +116,17 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
     std::vector<solver::ExprId> residuals;  // renamed
   };
   std::vector<Missing> missing;
-  for (auto& c : comps) {
+  std::vector<ComponentEntry*> entries(comps.size(), nullptr);
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    auto& c = comps[ci];
+    // Equations with no unknown (at t = 0, each state's initial value) are over-determined
+    // as they are: no analysis to remember.
+    if (c.unk.empty()) {
+      well_determined = false;
+      whole.overdetermined_equations.insert(whole.overdetermined_equations.end(), c.eqs.begin(),
+                                            c.eqs.end());
+      continue;
+    }
     // A component is known by its residuals and unknowns (what it reads follows).
     std::vector<int> gkey;
     gkey.reserve(c.eqs.size() + 1 + c.unk.size());
@@ -129,6 +139,7 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
     }
     ComponentEntry& entry = found->second;
     entry.last_used = ++point_uses;
+    entries[ci] = &entry;
     if (!entry.well_determined) {
       well_determined = false;
       const auto& dm = entry.parts;
@@ -142,7 +153,12 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
         whole.underdetermined_variables.push_back(position_of(c.unk[static_cast<size_t>(j)]));
       continue;
     }
-    if (!well_determined) continue;  // no plan will be made: skip the solvers
+  }
+  // The solvers, only for a plan to be made (the renaming is not needed before).
+  for (size_t ci = 0; ci < comps.size() && well_determined; ++ci) {
+    auto& c = comps[ci];
+    ComponentEntry& entry = *entries[ci];
+    if (entry.solver_key.empty()) rename_component(entry, res, c.eqs, c.unk);
     PointPlan::Part part;
     part.equations = c.eqs;
     part.slots = entry.slots;
@@ -198,6 +214,27 @@ Engine::Impl::ComponentEntry Engine::Impl::analyse_component(const std::vector<s
                                                              const std::vector<int>& members,
                                                              const std::vector<int>& unk) {
   ComponentEntry entry;
+  // One equation in one unknown (it mentions it: that is how it joined the component) is
+  // well-determined: the common case (x_i' = v_i) needs no analysis.
+  if (members.size() == 1 && unk.size() == 1) return entry;
+  // The structure first, in the component's own positions (equation k of members, unknown
+  // j of unk): an over- or under-determined component needs nothing more (at t = 0 every
+  // state's initial value is one, twenty thousand of them for a 10,000-mass chain).
+  std::vector<solver::ExprId> mine;
+  mine.reserve(members.size());
+  for (int e : members) mine.push_back(res[static_cast<size_t>(e)]);
+  entry.parts = structure_of(
+      [this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); }, mine, unk);
+  entry.well_determined = entry.parts.well_determined();
+  // Only the parts are needed: the matching and blocks are the solver's business.
+  entry.parts.variable_of_equation.clear();
+  entry.parts.equation_of_variable.clear();
+  entry.parts.blocks.clear();
+  return entry;
+}
+
+void Engine::Impl::rename_component(ComponentEntry& entry, const std::vector<solver::ExprId>& res,
+                                    const std::vector<int>& members, const std::vector<int>& unk) {
   // The component renamed: its unknowns to slots 0 .., then what else it reads.
   entry.slots = unk;
   std::vector<int> known;
@@ -225,21 +262,6 @@ Engine::Impl::ComponentEntry Engine::Impl::analyse_component(const std::vector<s
   std::vector<int> own(unk.size());
   for (size_t j = 0; j < own.size(); ++j) own[j] = static_cast<int>(j);
   entry.solver_key = point_key(entry.renamed, own);
-  if (point_cache.count(entry.solver_key) == 0) {
-    entry.parts =
-        structure_of([this](solver::ExprId r) -> const std::vector<int>& { return point_vars(r); },
-                     entry.renamed, own);
-    entry.well_determined = entry.parts.well_determined();
-    // Only the parts are needed: the matching and blocks are the solver's business.
-    entry.parts.variable_of_equation.clear();
-    entry.parts.equation_of_variable.clear();
-    entry.parts.blocks.clear();
-  }
-  if (!entry.well_determined) {
-    entry.renamed.clear();
-    entry.solver_key.clear();
-  }
-  return entry;
 }
 
 solver::PointSolveResult Engine::Impl::solve_plan(const PointPlan& plan, double* y,
