@@ -4,6 +4,7 @@
 // differences; the register allocator's edge cases and the fused instructions.
 #include "solver/tape.h"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <functional>
 #include <random>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -234,7 +236,32 @@ double reference(const ExprPool& p, ExprId e, const Point& at,
 
 double reference(const ExprPool& p, ExprId e, const Point& at) {
   std::unordered_map<std::int32_t, double> memo;
-  return reference(p, e, at, memo);
+  // The nodes below e first, lowest index first (a node's operands are made before it):
+  // each call then recurses one level, so a 10,000-term sum does not overflow the stack
+  // (under AddressSanitizer's larger frames it did).
+  std::vector<std::int32_t> below, stack{e.index};
+  std::unordered_set<std::int32_t> seen{e.index};
+  while (!stack.empty()) {
+    std::int32_t i = stack.back();
+    stack.pop_back();
+    below.push_back(i);
+    const Node& n = p.node(ExprId{i});
+    std::vector<std::int32_t> kids;
+    if (n.op == Op::kCall || n.op == Op::kCallGrad) {
+      for (std::int32_t a : p.call_args(ExprId{i})) kids.push_back(a);
+    } else if (n.op != Op::kConst && n.op != Op::kVar && n.op != Op::kDer && n.op != Op::kParam &&
+               n.op != Op::kTime) {
+      for (std::int32_t k : {n.a, n.b, n.c}) {
+        if (k >= 0) kids.push_back(k);
+      }
+    }
+    for (std::int32_t k : kids) {
+      if (seen.insert(k).second) stack.push_back(k);
+    }
+  }
+  std::sort(below.begin(), below.end());
+  for (std::int32_t i : below) reference(p, ExprId{i}, at, memo);
+  return memo.at(e.index);
 }
 
 bool same_bits(double a, double b) {
@@ -512,7 +539,7 @@ TEST(TapeRegistersTest, HeavySharing) {
   std::vector<ExprId> n{p.var(0), p.var(1)};
   for (std::size_t i = 2; i < 200; ++i) {
     ExprId e = i % 3 == 0 ? p.mul(n[i - 1], p.constant(0.5)) : p.sub(n[i - 1], n[i - 2]);
-    n.push_back(p.add(p.unary(Op::kSin, e), p.mul(n[2], n[i - 2])));
+    n.push_back(p.add(p.unary(Op::kSin, e), p.mul(n[0], n[i - 2])));
   }
   std::vector<ExprId> outs;
   for (std::size_t i = 0; i < n.size(); i += 5) outs.push_back(n[i]);
