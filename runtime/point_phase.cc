@@ -238,31 +238,31 @@ struct Engine::Impl::Reach {
     }
     return first;
   }
-  void reads(const Expr& e, const Env& env, std::set<int>& out) {
-    if (!impl.mentioned_vars(e, env, out)) ok = false;
+  void reads(const Expr& e, const Env& env, std::set<int>& into) {
+    if (!impl.mentioned_vars(e, env, into)) ok = false;
   }
-  void tells(const Node* body, const EnvPtr& env, std::set<int>& out) {
+  void tells(const Node* body, const EnvPtr& env, std::set<int>& into) {
     if (body == nullptr) return;
     const auto& [known, vars] = impl.tells_of(body, env);
     if (!known) ok = false;
-    out.insert(vars.begin(), vars.end());
+    into.insert(vars.begin(), vars.end());
   }
-  void of_equation(const Equation& q, std::set<int>& out) {
-    if (q.init_var >= 0) out.insert(q.init_var);
-    reads(*q.expr, *q.env, out);
+  void of_equation(const Equation& q, std::set<int>& into) {
+    if (q.init_var >= 0) into.insert(q.init_var);
+    reads(*q.expr, *q.env, into);
   }
-  void of_bool(const BoolTell& b, std::set<int>& out) {
-    out.insert(b.var);
-    if (b.value != nullptr) reads(*b.value, *b.env, out);
+  void of_bool(const BoolTell& b, std::set<int>& into) {
+    into.insert(b.var);
+    if (b.value != nullptr) reads(*b.value, *b.env, into);
   }
-  void of_ask(const Ask& a, std::set<int>& out) {
-    reads(*a.node->expr, *a.env, out);
-    tells(a.node->body.get(), a.env, out);
-    tells(a.node->else_body.get(), a.env, out);
+  void of_ask(const Ask& a, std::set<int>& into) {
+    reads(*a.node->expr, *a.env, into);
+    tells(a.node->body.get(), a.env, into);
+    tells(a.node->else_body.get(), a.env, into);
   }
-  void of_watcher(const Watcher& w, std::set<int>& out) {
-    reads(*w.cond, *w.env, out);
-    if (w.kind != Watcher::kWatching) tells(w.body, w.env, out);
+  void of_watcher(const Watcher& w, std::set<int>& into) {
+    reads(*w.cond, *w.env, into);
+    if (w.kind != Watcher::kWatching) tells(w.body, w.env, into);
   }
   // Everything of this instant as it stands.
   void build() {
