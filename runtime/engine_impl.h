@@ -239,6 +239,31 @@ constexpr size_t kMinDerivativeBase = 1024;
 // (evaluator.h): a root of an atom that started on its boundary, within kCatchUpTime of the
 // start, is its value catching up with its right limit, not an event.
 
+// Disjoint sets of 0 .. n-1 (union-find with path halving), growing as larger elements are
+// asked for: the independent components of an instant (point_plan, over its equations)
+// and what a firing reaches (point_phase's Reach, over the variables).
+struct DisjointSets {
+  std::vector<int> parent;
+  int find(int v) {
+    if (static_cast<size_t>(v) >= parent.size()) {
+      size_t old = parent.size();
+      parent.resize(static_cast<size_t>(v) + 1);
+      for (size_t k = old; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
+    }
+    while (parent[static_cast<size_t>(v)] != v) {
+      parent[static_cast<size_t>(v)] = parent[static_cast<size_t>(parent[static_cast<size_t>(v)])];
+      v = parent[static_cast<size_t>(v)];
+    }
+    return v;
+  }
+  // Joins the sets of a and b; the smaller root becomes the root of both.
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+  }
+};
+
 // Hash of a cache key made of ints (point_key and the like): FNV-1a over the values. The
 // caches used std::map before, whose comparisons walk the long common prefixes that the
 // keys of successive instants share (the same first equations), many times per look-up.

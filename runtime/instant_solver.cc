@@ -55,15 +55,8 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
   } reset{slot_position, unk};
   // The components: equations joined by the unknowns they share (union-find over the
   // equations; an unknown links every equation that mentions it to the first one).
-  std::vector<int> parent(res.size());
-  for (size_t e = 0; e < res.size(); ++e) parent[e] = static_cast<int>(e);
-  auto find = [&](int e) {
-    while (parent[static_cast<size_t>(e)] != e) {
-      parent[static_cast<size_t>(e)] = parent[static_cast<size_t>(parent[static_cast<size_t>(e)])];
-      e = parent[static_cast<size_t>(e)];
-    }
-    return e;
-  };
+  DisjointSets sets;
+  auto find = [&](int e) { return sets.find(e); };
   std::vector<int> first_eq(unk.size(), -1);
   for (size_t e = 0; e < res.size(); ++e) {
     for (int v : point_vars(res[e])) {
@@ -74,9 +67,7 @@ Engine::Impl::PointPlan* Engine::Impl::point_plan(const std::vector<solver::Expr
         f = static_cast<int>(e);
         continue;
       }
-      int a = find(f), b = find(static_cast<int>(e));
-      // The root of a component is its first equation.
-      if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+      sets.unite(f, static_cast<int>(e));
     }
   }
   // Components in the order of their first equation; equations and unknowns keep their

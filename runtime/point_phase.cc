@@ -205,7 +205,7 @@ bool Engine::Impl::can_default() {
 // each. Anything whose variables cannot be known (`ok` false) stops the batch.
 struct Engine::Impl::Reach {
   Impl& impl;
-  std::vector<int> parent;
+  DisjointSets sets;  // over the variables
   std::vector<int> anchors;
   bool ok = true;
   // Sizes of the instant's lists before a firing: what it added comes after.
@@ -213,18 +213,6 @@ struct Engine::Impl::Reach {
     size_t eqs, bools, asks, watchers, calls;
   };
   explicit Reach(Impl& i) : impl(i) {}
-  int find(int v) {
-    if (static_cast<size_t>(v) >= parent.size()) {
-      size_t old = parent.size();
-      parent.resize(static_cast<size_t>(v) + 1);
-      for (size_t k = old; k < parent.size(); ++k) parent[k] = static_cast<int>(k);
-    }
-    while (parent[static_cast<size_t>(v)] != v) {
-      parent[static_cast<size_t>(v)] = parent[static_cast<size_t>(parent[static_cast<size_t>(v)])];
-      v = parent[static_cast<size_t>(v)];
-    }
-    return v;
-  }
   // Joins all of `vars`; the first of them, or -1.
   int join(const std::set<int>& vars) {
     int first = -1;
@@ -233,8 +221,7 @@ struct Engine::Impl::Reach {
         first = v;
         continue;
       }
-      int a = find(first), b = find(v);
-      if (a != b) parent[static_cast<size_t>(a)] = b;
+      sets.unite(first, v);
     }
     return first;
   }
@@ -330,9 +317,9 @@ struct Engine::Impl::Reach {
     reads(guard, env, v);
     if (!ok) return false;
     std::set<int> roots;
-    for (int a : anchors) roots.insert(find(a));
+    for (int a : anchors) roots.insert(sets.find(a));
     for (int x : v) {
-      if (roots.count(find(x))) return false;
+      if (roots.count(sets.find(x))) return false;
     }
     return true;
   }
