@@ -25,6 +25,14 @@ std::vector<size_t> Engine::Impl::item_order(const Node& block) const {
   return order;
 }
 
+void Engine::Impl::add_persistent(const Job& job) {
+  Persistent p;
+  p.job = job;
+  p.since = stats.point_phases;
+  p.id = next_persistent_id++;
+  persistent.push_back(std::move(p));
+}
+
 void Engine::Impl::expand(const Job& job) {
   const Node& n = *job.node;
   switch (n.kind) {
@@ -48,10 +56,10 @@ void Engine::Impl::expand(const Job& job) {
       break;
     case NodeKind::kAlways:
       expand({n.body.get(), job.env, job.scope});
-      persistent.push_back({{n.body.get(), job.env, job.scope}, stats.point_phases});
+      add_persistent({n.body.get(), job.env, job.scope});
       break;
     case NodeKind::kHence:
-      persistent.push_back({{n.body.get(), job.env, job.scope}, stats.point_phases});
+      add_persistent({n.body.get(), job.env, job.scope});
       break;
     case NodeKind::kWhen:
     case NodeKind::kEvery: {

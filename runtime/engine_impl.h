@@ -58,11 +58,59 @@ struct Job {
   ScopePtr scope;
 };
 
+// A conjunct of a guard that can keep a persistent agent asleep (dormant.cc): it reads
+// only discrete variables and constants, so it changes only when a discrete variable it
+// reads changes value, which happens only at an instant's solve.
+struct Witness {
+  enum Kind {
+    kFalse,   // a constant bool (`drive`, a bool parameter): never changes
+    kBool,    // a discrete bool variable, or its negation
+    kCompare  // a discrete int or bool variable compared with a constant (`probe == CmdID`)
+  } kind = kFalse;
+  int var = -1;
+  bool negated = false;  // kBool: `!b`
+  lang::BinaryOp op{};   // kCompare: var op k
+  double k = 0.0;        // kCompare: an integer
+};
+
+// Whether a persistent agent can sleep (dormant.cc): it is one ask without a default, or
+// a block of them, and each ask's guard has witness candidates among its top-level
+// conjuncts (`&&`).
+struct Dormancy {
+  bool possible = false;
+  std::vector<std::vector<Witness>> asks;  // per ask, its candidates
+  // Every variable its guards read and its bodies may tell (Reach joins them while it
+  // sleeps); reach_known false when that cannot be known.
+  std::vector<int> reach;
+  bool reach_known = true;
+  // Each ask's body and what it may tell (pending_tells counts them while the agent
+  // sleeps and a pending body could change a witness).
+  std::vector<std::pair<const Node*, std::vector<int>>> tells;
+  bool tells_known = true;
+  // Its guards' atoms that read something not discrete: an interval still watches them
+  // while the agent sleeps (the others are constant through the interval).
+  std::vector<const Expr*> live_atoms;
+};
+
+// What wakes a dormant agent: `var` taking the value k (equal), or any change of `var`.
+struct WakeKey {
+  int var = -1;
+  bool equal = false;
+  double k = 0.0;
+};
+
 struct Persistent {
   Job job;
   // The instant (EngineStats::point_phases) that started it: it runs at every later instant,
   // including later instants at the same time, and in every interval after it.
-  long since;
+  long since = 0;
+  long id = 0;  // increasing in the order made: `persistent` is sorted by it
+  std::shared_ptr<const Dormancy> dormancy;  // made on its first check
+  // Asleep (docs/semantics.md, "Dormant agents"): each of its asks has a witness that is
+  // false, so none can fire at this instant or in the interval after it; the agent is not
+  // run until one of `wake` says a witness may have changed.
+  bool dormant = false;
+  std::vector<WakeKey> wake;
 };
 
 struct Watcher {
@@ -582,6 +630,39 @@ struct Engine::Impl {
   std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
 
   const std::pair<bool, std::set<int>>& tells_of(const Node* body, const EnvPtr& env);
+
+  // Dormant persistent agents (dormant.cc; docs/semantics.md, "Dormant agents"). A
+  // `hence { if probing && probe == CmdID then reused }` left by every command would
+  // otherwise be run, judged and analysed at every instant and collected into every
+  // interval: a long command script's cost grew with the square of its length.
+  struct SleeperTells {
+    std::vector<std::pair<int, const Node*>> tells;
+    std::vector<const Node*> unknown;  // bodies whose tells cannot be known
+  };
+  struct DormantIndex {
+    std::unordered_map<int, double> seen;  // each watched variable's value at the last check
+    std::unordered_map<int, std::unordered_map<double, std::vector<long>>> on_equal;
+    std::unordered_map<int, std::vector<long>> on_change;
+    size_t registered = 0;  // ids in the lists, stale ones included
+    size_t asleep = 0;      // agents asleep (an upper bound: dead ones are not counted off)
+    // What the sleepers watching each variable may tell (sleeper_tells), until they change.
+    std::unordered_map<int, SleeperTells> tells;
+    bool tells_valid = false;
+  } dormant_index;
+  long next_persistent_id = 0;
+  void add_persistent(const Job& job);  // started at this instant
+  std::shared_ptr<const Dormancy> make_dormancy(const Job& job);
+  // Puts p to sleep if each of its asks has a false witness now (registering its wake keys).
+  bool try_sleep(Persistent& p);
+  void register_sleeper(const Persistent& p);
+  void rebuild_dormant_index();
+  Persistent* persistent_by_id(long id);
+  // After a solve: runs the sleepers whose witnesses may have changed and no longer hold
+  // them asleep. True when one woke.
+  bool wake_changed();
+  // What the sleepers watching v may tell, should v change at this instant: per variable,
+  // the bodies (pending_tells adds them when a pending body could tell v).
+  const SleeperTells& sleeper_tells(int v);
   struct Reach;  // point_phase.cc: what an agent's firing can reach at this instant
   // The components of the instant's last solve (solve_reals): the variables each solved,
   // and the components that mention each variable (as an unknown or a value read).
@@ -735,6 +816,8 @@ struct Engine::Impl {
   bool guard_right(const Expr& g, const Env& env);
 
   void collect(const Job& job, ModeParts& parts);
+  // An interval's parts of a sleeping persistent agent (dormant.cc): only its live atoms.
+  void collect_sleeper(const Persistent& p, ModeParts& parts);
 
   Mode& mode_for(ModeParts& parts);
 

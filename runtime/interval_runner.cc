@@ -55,7 +55,14 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
   for (int pass = 0;; ++pass) {
     parts = ModeParts{};
     for (const auto& p : persistent) {
-      if (alive(p.job.scope)) collect(p.job, parts);
+      if (!alive(p.job.scope)) continue;
+      // A sleeper's guards stay false through the interval (their witnesses read only
+      // discrete variables): only its live atoms (dormant.cc).
+      if (p.dormant) {
+        collect_sleeper(p, parts);
+      } else {
+        collect(p.job, parts);
+      }
     }
     // The rates on the right limit: states the mode does not move are held, algebraic
     // variables move as its equations say. The asks collect judged saw the rates before;

@@ -118,8 +118,48 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
   };
   while (through_bool_tells()) {
   }
+  // Sleepers (dormant.cc): those watching a variable that could change may wake, so what
+  // their bodies may tell counts, as for a pending ask whose guard reads it.
+  std::vector<int> sleeper_vars;
+  if (!ready_only) {
+    for (const auto& [v, seen] : dormant_index.seen) sleeper_vars.push_back(v);
+    std::sort(sleeper_vars.begin(), sleeper_vars.end());
+  }
+  std::vector<bool> sleepers_added(sleeper_vars.size(), false);
+  auto undetermined = [&](int v) {
+    return v >= 0 && static_cast<size_t>(v) < undetermined_now.size() &&
+           undetermined_now[static_cast<size_t>(v)];
+  };
+  auto sleepers_may_wake = [&](int v) {
+    if (any_unknown || could_change(v)) return true;
+    if (!undetermined(v)) return false;
+    for (const auto& [w, bodies] : p.by_var) {
+      if (undetermined(w)) return true;
+    }
+    return false;
+  };
+  auto add_sleepers = [&](size_t k) {
+    sleepers_added[k] = true;
+    const SleeperTells& st = sleeper_tells(sleeper_vars[k]);
+    for (const Node* body : st.unknown) {
+      if (std::find(p.unknown.begin(), p.unknown.end(), body) == p.unknown.end())
+        p.unknown.push_back(body);
+      any_unknown = true;
+    }
+    for (const auto& [u, body] : st.tells) {
+      auto& dst = p.by_var[u];
+      if (std::find(dst.begin(), dst.end(), body) == dst.end()) dst.push_back(body);
+      told.insert(u);
+      note(u, body);
+    }
+  };
   for (bool grew = !ready_only; grew;) {
     grew = through_bool_tells();
+    for (size_t k = 0; k < sleeper_vars.size(); ++k) {
+      if (sleepers_added[k] || !sleepers_may_wake(sleeper_vars[k])) continue;
+      add_sleepers(k);
+      grew = true;
+    }
     for (size_t k = 0; k < cands.size(); ++k) {
       poll_interrupt();
       if (added[k]) continue;
@@ -275,6 +315,15 @@ struct Engine::Impl::Reach {
       of_watcher(w, v);
       join(v);
     }
+    // A sleeper wakes when a firing changes what its witnesses read (dormant.cc): it
+    // joins what its guards read and its bodies may tell, as a pending ask does.
+    for (const auto& p : impl.persistent) {
+      if (!p.dormant || !alive(p.job.scope)) continue;
+      if (!p.dormancy->reach_known) ok = false;
+      for (size_t k = 1; k < p.dormancy->reach.size(); ++k) {
+        sets.unite(p.dormancy->reach[0], p.dormancy->reach[k]);
+      }
+    }
   }
   Mark mark() const {
     return {impl.eqs.size(), impl.bools.size(), impl.asks.size(), impl.watchers.size(),
@@ -350,6 +399,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
       throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
     if (guard == 0) root_values_to_refresh = true;
     solve_instant();
+    wake_changed();  // (a sleeper's asks join the others, judged below)
     bool progress = false;
     for (size_t i = 0; i < calls.size(); ++i) {
       if (calls[i].done) continue;
@@ -570,6 +620,7 @@ void Engine::Impl::restore(const InstantSnapshot& s) {
   child_envs = s.child_envs;
   local_counter = s.local_counter;
   if (recent_guards.size() > s.recent_guards) recent_guards.resize(s.recent_guards);
+  rebuild_dormant_index();  // the sleepers and the values as they were
 }
 
 bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& vars_out) {
@@ -796,7 +847,10 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
   first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
   rec.row(t, model, true);
   for (auto& p : persistent) {
-    if (p.since < stats.point_phases && alive(p.job.scope)) due.push_back(p.job);
+    if (p.since >= stats.point_phases || !alive(p.job.scope)) continue;
+    // A sleeper stays asleep; another may fall asleep (dormant.cc).
+    if (p.dormant || try_sleep(p)) continue;
+    due.push_back(p.job);
   }
   std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
   drop_dead_child_envs();
