@@ -238,7 +238,27 @@ void Engine::Impl::register_sleeper(const Persistent& p) {
     ++ix.registered;
   }
   ++ix.asleep;
-  ix.tells_valid = false;
+  // The sums kept so far take it in (a new sleeper only adds to them).
+  if (ix.tells_valid) {
+    for (const WakeKey& k : p.wake) {
+      if (auto it = ix.tells.find(k.var); it != ix.tells.end()) add_sleeper_tells(it->second, p);
+    }
+  }
+}
+
+void Engine::Impl::add_sleeper_tells(SleeperTells& st, const Persistent& p) {
+  const Dormancy& d = *p.dormancy;
+  for (const auto& [body, vars] : d.tells) {
+    if (!d.tells_known && std::find(st.unknown.begin(), st.unknown.end(), body) == st.unknown.end())
+      st.unknown.push_back(body);
+    for (int u : vars) {
+      if (st.in_tells.emplace(u, body).second) st.tells.push_back({u, body});
+    }
+  }
+  for (int u : d.reach) {
+    if (st.in_reach.insert(u).second) st.reach.push_back(u);
+  }
+  st.reach_known = st.reach_known && d.reach_known;
 }
 
 void Engine::Impl::rebuild_dormant_index() {
@@ -282,7 +302,7 @@ bool Engine::Impl::wake_changed() {
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   bool woke = false;
-  ix.tells_valid = false;
+  if (!ids.empty()) ix.tells_valid = false;  // a sleeper may leave the sums
   for (long id : ids) {
     Persistent* p = persistent_by_id(id);
     if (p == nullptr || !p->dormant || !alive(p->job.scope)) continue;
@@ -318,19 +338,11 @@ const Engine::Impl::SleeperTells& Engine::Impl::sleeper_tells(int v) {
   if (ids.empty()) return kNone;
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  std::set<std::pair<int, const Node*>> seen;
   SleeperTells st;
   for (long id : ids) {
     const Persistent* p = persistent_by_id(id);
     if (p == nullptr || !p->dormant || !alive(p->job.scope)) continue;
-    for (const auto& [body, vars] : p->dormancy->tells) {
-      if (!p->dormancy->tells_known &&
-          std::find(st.unknown.begin(), st.unknown.end(), body) == st.unknown.end())
-        st.unknown.push_back(body);
-      for (int u : vars) {
-        if (seen.emplace(u, body).second) st.tells.push_back({u, body});
-      }
-    }
+    add_sleeper_tells(st, *p);
   }
   return ix.tells.emplace(v, std::move(st)).first->second;
 }

@@ -638,6 +638,12 @@ struct Engine::Impl {
   struct SleeperTells {
     std::vector<std::pair<int, const Node*>> tells;
     std::vector<const Node*> unknown;  // bodies whose tells cannot be known
+    std::set<std::pair<int, const Node*>> in_tells;
+    // The union of their Dormancy::reach (each holds v: joining the union joins them all,
+    // as joining each would), and whether all are known.
+    std::vector<int> reach;
+    std::set<int> in_reach;
+    bool reach_known = true;
   };
   struct DormantIndex {
     std::unordered_map<int, double> seen;  // each watched variable's value at the last check
@@ -663,6 +669,7 @@ struct Engine::Impl {
   // What the sleepers watching v may tell, should v change at this instant: per variable,
   // the bodies (pending_tells adds them when a pending body could tell v).
   const SleeperTells& sleeper_tells(int v);
+  void add_sleeper_tells(SleeperTells& st, const Persistent& p);
   struct Reach;  // point_phase.cc: what an agent's firing can reach at this instant
   // The components of the instant's last solve (solve_reals): the variables each solved,
   // and the components that mention each variable (as an unknown or a value read).

@@ -317,12 +317,14 @@ struct Engine::Impl::Reach {
     }
     // A sleeper wakes when a firing changes what its witnesses read (dormant.cc): it
     // joins what its guards read and its bodies may tell, as a pending ask does.
-    for (const auto& p : impl.persistent) {
-      if (!p.dormant || !alive(p.job.scope)) continue;
-      if (!p.dormancy->reach_known) ok = false;
-      for (size_t k = 1; k < p.dormancy->reach.size(); ++k) {
-        sets.unite(p.dormancy->reach[0], p.dormancy->reach[k]);
-      }
+    // (By the variables they watch: each sleeper's reach holds its witness variables, so
+    // the union of those watching v joins them as joining each would.)
+    std::vector<int> watched;
+    for (const auto& [v, seen] : impl.dormant_index.seen) watched.push_back(v);
+    for (int v : watched) {
+      const SleeperTells& st = impl.sleeper_tells(v);
+      if (!st.reach_known) ok = false;
+      for (int u : st.reach) sets.unite(v, u);
     }
   }
   Mark mark() const {
@@ -847,6 +849,7 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
   first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
   rec.row(t, model, true);
   for (auto& p : persistent) {
+    if (p.dormant && !alive(p.job.scope)) dormant_index.tells_valid = false;  // it leaves the sums
     if (p.since >= stats.point_phases || !alive(p.job.scope)) continue;
     // A sleeper stays asleep; another may fall asleep (dormant.cc).
     if (p.dormant || try_sleep(p)) continue;

@@ -36,3 +36,9 @@ hcc_rss_test(new_in_always_events new_in_always.hcc 10 100 --dt 1)
 # edge brings a new mode (about 7 a second), so the mode cache is full and evicting from
 # the short run on; without eviction the long run's peak was 9x the short run's.
 hcc_rss_test(rover_grid_modes ../../bench/models/fleet/one_dem.hcc 20 200 --dt 1)
+
+# 100 vs 1000 s of a patrolling Marsokhod (about 70 vs 710 commands): each command leaves
+# a CmdID checker behind (rovers/marsokhod.hcc, Register), which sleeps (docs/semantics.md,
+# "Dormant agents"); before they slept, the long run's peak was 2x the short run's (every
+# instant's and interval's caches held every checker).
+hcc_rss_test(marsokhod_command_checkers ../../bench/models/fleet/fleet_1.hcc 100 1000 --dt 10)
