@@ -240,15 +240,18 @@ constexpr size_t kMaxCompiledSelections = 8;
 constexpr size_t kMaxCachedModes = 64;
 
 // The one eviction of the engine's bounded caches (modes, point solvers, point plans):
-// erases the least recently used entries (`last_used(entry)`, a use counter) until fewer
-// than `bound` remain, calling `before_erase(entry)` first; returns how many it erased.
+// erases the least recently used entries (`last_used(entry)`, a use counter) until at most
+// bound - 1 - bound / 8 remain, calling `before_erase(entry)` first; returns how many it erased.
 template <class Map, class LastUsed, class BeforeErase>
 long evict_least_recent(Map& cache, size_t bound, LastUsed last_used, BeforeErase before_erase) {
   if (cache.empty() || cache.size() < bound) return 0;
-  // The uses are distinct counters: the (size - bound + 1) smallest go, found in one
-  // selection (an instant of a 10,000-mass chain has 20,000 components, and erasing them
-  // one scan each took a minute).
-  const size_t excess = cache.size() - (bound == 0 ? 0 : bound - 1);
+  // The uses are distinct counters: the smallest go, found in one selection (an instant of
+  // a 10,000-mass chain has 20,000 components, and erasing them one scan each took a
+  // minute). Down to 7/8 of the bound, not to one below it: a full cache that takes one
+  // new entry per call (a rover's commands, each with new variables) then pays this scan
+  // once per bound/8 entries, not once per entry.
+  const size_t keep = bound == 0 ? 0 : bound - 1 - bound / 8;
+  const size_t excess = cache.size() - keep;
   std::vector<long> uses;
   uses.reserve(cache.size());
   for (const auto& e : cache) uses.push_back(last_used(e));
