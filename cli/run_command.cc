@@ -350,6 +350,10 @@ int run_model(const RunOptions& o, std::ostream& err) {
         "evicted)\n",
         s.modes_live_peak, s.modes_evicted, s.point_solvers_built, s.point_solvers_live_peak,
         s.point_solvers_evicted);
+    err << fmt::format(
+        "hcc: {} variables ({} made by new, {} of them in the slot of a dead one); {} "
+        "persistent agents at most, {} asleep at most\n",
+        s.variables, s.locals_made, s.locals_reused, s.persistent_peak, s.asleep_peak);
     for (const auto& r : s.reductions) err << "hcc: " << r << "\n";
     if (!s.reductions.empty()) err << fmt::format("hcc: {} state re-selections\n", s.reselections);
   }

@@ -134,7 +134,53 @@ EnvPtr Engine::Impl::child_env(const Job& job, long long index, bool* made) {
 }
 
 void Engine::Impl::drop_dead_child_envs() {
+  for (const auto& [key, ce] : child_envs) {
+    if (alive(ce.scope)) continue;
+    const Node* n = std::get<0>(key);
+    if (n->kind != NodeKind::kNew) continue;  // (a forall's index is no variable)
+    DeadLocals dl{ce.env, {}};
+    for (size_t i = 0; i < n->declarators.size() && i < ce.env->locals.size(); ++i) {
+      const Binding& b = ce.env->locals[i];
+      if (b.kind == Binding::kVar) dl.vars.push_back({&n->declarators[i], b.var});
+    }
+    if (!dl.vars.empty()) dead_locals.push_back(std::move(dl));
+  }
   std::erase_if(child_envs, [](const auto& kv) { return !alive(kv.second.scope); });
+  // A dead scope's variables are free once nothing holds their environment (a timer of
+  // the dead scope, a cached mode's atoms): until then they keep their slots.
+  std::erase_if(dead_locals, [&](const DeadLocals& dl) {
+    if (!dl.env.expired()) return false;
+    for (const auto& [d, var] : dl.vars) free_locals[d].push_back(var);
+    return true;
+  });
+}
+
+void Engine::Impl::reuse_local(int id, Variable v) {
+  // As Model::add_state makes them: x, then x', x''... (the slots after the first are the
+  // derivatives' variables, linked through derivative_var).
+  std::string path = v.path;
+  v.derivative_var = model.vars[static_cast<size_t>(id)].derivative_var;
+  v.serial = model.next_serial++;
+  model.vars[static_cast<size_t>(id)] = std::move(v);
+  const Variable& x = model.vars[static_cast<size_t>(id)];
+  int below = id;
+  for (int dv = x.derivative_var; dv >= 0;) {
+    Variable& old = model.vars[static_cast<size_t>(dv)];
+    path += "'";
+    Variable fresh;
+    fresh.path = path;
+    fresh.local = x.local;
+    fresh.decl = x.decl;
+    fresh.made = x.made;
+    fresh.derivative_of = below;
+    fresh.has_derivative = old.has_derivative;
+    fresh.derivative_var = old.derivative_var;
+    fresh.serial = model.next_serial++;
+    below = dv;
+    dv = old.derivative_var;
+    old = std::move(fresh);
+  }
+  locals_reused = true;
 }
 
 EnvPtr Engine::Impl::local_env(const Job& job, bool* made) {
@@ -156,8 +202,18 @@ EnvPtr Engine::Impl::local_env(const Job& job, bool* made) {
     v.has_derivative = v.type == lang::TypeKind::kReal && model.checked != nullptr &&
                        model.checked->differentiated.count(&d) > 0;
     v.decl = d.range;
-    int id = model.add_state(std::move(v), d);
+    v.made = stats.point_phases;
+    int id = -1;
+    if (auto fl = free_locals.find(&d); fl != free_locals.end() && !fl->second.empty()) {
+      id = fl->second.back();  // a dead local of this declarator's slot
+      fl->second.pop_back();
+      reuse_local(id, std::move(v));
+      ++stats.locals_reused;
+    } else {
+      id = model.add_state(std::move(v), d);
+    }
     env->locals.push_back(Binding::variable(id));
+    ++stats.locals_made;
   }
   return cenv;
 }

@@ -89,6 +89,15 @@ struct EngineStats {
   long ida_inits = 0;
   long ida_resumed = 0;
   long instant_attempts = 0;  // replays of instants while searching the defaults' choices
+  // The model's variables at the end (slots, with those of `new` locals), the `new` locals
+  // made, and how many of them took over the slot of a dead one (docs/semantics.md).
+  long variables = 0;
+  long locals_made = 0;
+  long locals_reused = 0;
+  // Persistent agents (always, hence) at an instant, and the most of them asleep at once
+  // (docs/semantics.md, "Dormant agents").
+  long persistent_peak = 0;
+  long asleep_peak = 0;
   // Index reduction: one line per reduced mode compiled (the equations differentiated and
   // the states chosen), and how often the states were chosen afresh during the run.
   std::vector<std::string> reductions;

@@ -538,6 +538,20 @@ struct Engine::Impl {
     ScopePtr scope;
   };
   std::map<std::tuple<const Node*, const Env*, long long>, ChildEnv> child_envs;
+  // The variables of dead `new` scopes, by declarator, for the next `new` of the same
+  // declarator to take over (local_env): a command that makes `new clock in ...` each time
+  // would otherwise add variables for as long as the run goes on, and every instant's work
+  // grows with the number of variables. A slot is taken over only by its own declarator
+  // (the same type, derivatives and role in the equations) and only once nothing holds its
+  // environment any more (dead_locals until then).
+  std::map<const lang::Declarator*, std::vector<int>> free_locals;
+  struct DeadLocals {
+    std::weak_ptr<const Env> env;
+    std::vector<std::pair<const lang::Declarator*, int>> vars;
+  };
+  std::vector<DeadLocals> dead_locals;
+  bool locals_reused = false;  // some slot was taken over: serials no longer follow indices
+  void reuse_local(int id, Variable v);
 
   EnvPtr child_env(const Job& job, long long index, bool* made);
 
@@ -736,6 +750,8 @@ struct Engine::Impl {
     std::vector<Variable> vars;
     std::map<std::tuple<const Node*, const Env*, long long>, ChildEnv> child_envs;
     long local_counter = 0;
+    std::map<const lang::Declarator*, std::vector<int>> free_locals;
+    std::vector<DeadLocals> dead_locals;
     size_t recent_guards = 0;
   };
   InstantSnapshot snapshot() const;

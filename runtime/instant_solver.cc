@@ -479,12 +479,32 @@ void Engine::Impl::solve_reals() {
           // and a linear search per slot made this quadratic in the model's size.)
           std::vector<int> fresh, lhs, other;
           std::set<int> in_fresh, in_lhs, in_other;
+          // Made at this instant: a slot past those at its start, or a `new` local that
+          // took over a dead one's slot (local_env).
+          auto made_now = [&](int sl) {
+            return sl >= first_fresh ||
+                   (static_cast<size_t>(sl) < n &&
+                    model.vars[static_cast<size_t>(sl)].made == stats.point_phases);
+          };
+          // "Declared first": the slots in the order their variables were made (their
+          // order unless a local took over a slot), values before derivatives.
+          auto made_before = [&](int a, int b) {
+            auto order = [&](int sl) {
+              bool der = static_cast<size_t>(sl) >= d0;
+              size_t v = der ? static_cast<size_t>(sl) - d0 : static_cast<size_t>(sl);
+              return std::make_pair(der, v < n ? model.vars[v].serial : static_cast<long>(v));
+            };
+            return order(a) < order(b);
+          };
           for (int k : sr.overdetermined_equations) {
             int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
-            for (int sl : mentions[static_cast<size_t>(k)]) {
+            std::vector<int> ms = mentions[static_cast<size_t>(k)];
+            if (locals_reused) std::sort(ms.begin(), ms.end(), made_before);
+            for (int sl : ms) {
               if (!fixed_candidate[static_cast<size_t>(sl)] || unknown.count(sl)) continue;
-              auto& bucket = sl >= first_fresh ? fresh : (sl == l ? lhs : other);
-              auto& seen = sl >= first_fresh ? in_fresh : (sl == l ? in_lhs : in_other);
+              bool fresh_slot = made_now(sl);
+              auto& bucket = fresh_slot ? fresh : (sl == l ? lhs : other);
+              auto& seen = fresh_slot ? in_fresh : (sl == l ? in_lhs : in_other);
               if (seen.insert(sl).second) bucket.push_back(sl);
             }
           }

@@ -26,6 +26,7 @@ int Model::member_slot(const lang::ClassInfo* cls, const std::string& name) cons
 }
 
 int Model::add_var(Variable v) {
+  if (v.serial < 0) v.serial = next_serial++;
   vars.push_back(std::move(v));
   return static_cast<int>(vars.size()) - 1;
 }
@@ -41,6 +42,7 @@ int Model::add_state(Variable v, const lang::Declarator& d) {
   for (int k = 1; k <= it->second.count; ++k) {
     path += "'";
     Variable x;
+    x.made = v.made;
     x.path = path;
     x.local = v.local;
     x.decl = v.decl;

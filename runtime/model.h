@@ -65,6 +65,10 @@ struct Variable {
   // of the creation instant says so; `init` is where the guess or the initial value is.
   bool guess = false;
   lang::SourceRange init;
+  // The order variables were made in (Model::add_var; a `new` local that takes over the
+  // slot of a dead one gets a new serial): "declared first" where a rule says so.
+  long serial = -1;
+  long made = 0;  // a `new` local: the point phase (EngineStats::point_phases) that made it
 };
 
 struct Instance;
@@ -164,6 +168,7 @@ struct Model {
   std::vector<const NativeFunction*> native_functions;
   /// A fresh variable (for `new`): returns its index.
   int add_var(Variable v);
+  long next_serial = 0;
   /// A fresh variable of declaration `d`, followed by the variables of its derivatives
   /// when the checker asked for them (CheckResult::derivative_variables): returns x's index.
   int add_state(Variable v, const lang::Declarator& d);

@@ -610,8 +610,17 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
 }
 
 Engine::Impl::InstantSnapshot Engine::Impl::snapshot() const {
-  return {persistent,          watchers, timers, model.vars, child_envs, local_counter,
-          recent_guards.size()};
+  InstantSnapshot s;
+  s.persistent = persistent;
+  s.watchers = watchers;
+  s.timers = timers;
+  s.vars = model.vars;
+  s.child_envs = child_envs;
+  s.local_counter = local_counter;
+  s.free_locals = free_locals;
+  s.dead_locals = dead_locals;
+  s.recent_guards = recent_guards.size();
+  return s;
 }
 
 void Engine::Impl::restore(const InstantSnapshot& s) {
@@ -621,6 +630,8 @@ void Engine::Impl::restore(const InstantSnapshot& s) {
   model.vars = s.vars;
   child_envs = s.child_envs;
   local_counter = s.local_counter;
+  free_locals = s.free_locals;
+  dead_locals = s.dead_locals;
   if (recent_guards.size() > s.recent_guards) recent_guards.resize(s.recent_guards);
   rebuild_dormant_index();  // the sleepers and the values as they were
 }
@@ -848,14 +859,20 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
   for (auto& v : model.vars) v.left = v.value;
   first_fresh = stats.point_phases == 1 ? 0 : static_cast<int>(nvars());
   rec.row(t, model, true);
+  long asleep = 0;
   for (auto& p : persistent) {
     if (p.dormant && !alive(p.job.scope)) dormant_index.tells_valid = false;  // it leaves the sums
     if (p.since >= stats.point_phases || !alive(p.job.scope)) continue;
     // A sleeper stays asleep; another may fall asleep (dormant.cc).
-    if (p.dormant || try_sleep(p)) continue;
+    if (p.dormant || try_sleep(p)) {
+      ++asleep;
+      continue;
+    }
     due.push_back(p.job);
   }
+  stats.asleep_peak = std::max(stats.asleep_peak, asleep);
   std::erase_if(persistent, [](const Persistent& p) { return !alive(p.job.scope); });
+  stats.persistent_peak = std::max(stats.persistent_peak, static_cast<long>(persistent.size()));
   drop_dead_child_envs();
   for (auto& w : watchers) w.fired_now = false;
 
@@ -980,6 +997,7 @@ void Engine::Impl::point_phase(std::vector<Job> due, const std::string& cause,
     rec.row(t, model, false);
   }
   advance_output_past(t);  // the point's rows stand for an output time that falls on it
+  stats.variables = static_cast<long>(nvars());
 }
 
 void Engine::Impl::flush_deferred_row() {
