@@ -65,6 +65,29 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     unknowns.push_back(v);
     unknown_set.insert(v);
   }
+  // An atom that reads no unknown and not time is constant through the interval (held,
+  // discrete and bool variables are parameters): it cannot cross, so it is no root function
+  // and no part of the key (a command's `done_id == CmdID`, its own constant each time,
+  // made every command's interval a mode of its own).
+  {
+    std::vector<Atom> moving;
+    for (const auto& a : parts.atoms) {
+      bool moves = true;
+      try {
+        auto r = point_pool.sub(lower_point(*a.first->a, *a.second, true),
+                                lower_point(*a.first->b, *a.second, true));
+        auto inc = solver::incidence(point_pool, r);
+        moves = inc.time || !inc.params.empty();
+        for (int s : inc.vars) {
+          int v = static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s;
+          moves = moves || unknown_set.count(v) > 0;
+        }
+      } catch (const RunError&) {
+      }  // (what cannot be lowered here is kept: lower_system reports it)
+      if (moves) moving.push_back(a);
+    }
+    parts.atoms = std::move(moving);
+  }
   // Equations over held, discrete or bool variables only are constant during the
   // interval: they must already hold (then they are dropped), else say which.
   {
