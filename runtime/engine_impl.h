@@ -637,12 +637,15 @@ struct Engine::Impl {
 
   // What the bodies still pending at this instant could tell (see attempt_instant): per
   // variable, the bodies that could tell it; and the bodies whose tells are unknown.
+  // A pending body: its node and the environment it would run in (two objects of one
+  // class have the same nodes: a body is only a guard's own in the guard's environment).
+  using BodyRef = std::pair<const Node*, const Env*>;
   struct PendingTells {
-    std::map<int, std::vector<const Node*>> by_var;
+    std::map<int, std::vector<BodyRef>> by_var;
     // By component of the instant's last solve (solved_unknowns): the bodies that tell a
     // variable it mentions, so could change any of its unknowns.
-    std::vector<std::vector<const Node*>> by_component;
-    std::vector<const Node*> unknown;
+    std::vector<std::vector<BodyRef>> by_component;
+    std::vector<BodyRef> unknown;
   };
   std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
 
@@ -775,6 +778,21 @@ struct Engine::Impl {
   // array whose index is not a constant stands for the whole array; prev(x) is fixed at the
   // instant, so it does not count. False when something cannot be resolved (unknown).
   bool mentioned_vars(const Expr& e, const Env& env, std::set<int>& vars_out);
+  // mentioned_vars of a guard or a bool tell's value, remembered for the attempt at the
+  // instant (they follow from the names, not the values): pending_tells and settled ask
+  // them of every pending guard, again and again at an instant of a hundred rovers.
+  struct ExprEnvHash {
+    size_t operator()(const std::pair<const Expr*, const Env*>& k) const noexcept {
+      return std::hash<const void*>()(k.first) * 31u ^ std::hash<const void*>()(k.second);
+    }
+  };
+  std::unordered_map<std::pair<const Expr*, const Env*>, std::pair<bool, std::vector<int>>,
+                     ExprEnvHash>
+      reads_cache;
+  // The environments the two caches' keys point to, kept alive while the keys are in use
+  // (a freed one's address could come back for another environment).
+  std::vector<EnvPtr> cached_envs;
+  const std::pair<bool, std::vector<int>>& reads_of(const Expr& e, const EnvPtr& env);
 
   // The variables a body could tell (every branch, nested agents, the bodies of the methods
   // it calls). False when that cannot be known (a native method, calls nested too deeply).

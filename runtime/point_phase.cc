@@ -13,7 +13,19 @@ const std::pair<bool, std::set<int>>& Engine::Impl::tells_of(const Node* body, c
   if (it != tells_cache.end()) return it->second;
   std::set<int> vars;
   bool known = body_tells(*body, env, vars);
+  cached_envs.push_back(env);
   return tells_cache.emplace(key, std::make_pair(known, std::move(vars))).first->second;
+}
+
+const std::pair<bool, std::vector<int>>& Engine::Impl::reads_of(const Expr& e, const EnvPtr& env) {
+  auto key = std::make_pair(&e, env.get());
+  auto it = reads_cache.find(key);
+  if (it != reads_cache.end()) return it->second;
+  std::set<int> vars;
+  bool known = mentioned_vars(e, *env, vars);
+  cached_envs.push_back(env);
+  return reads_cache.emplace(key, std::make_pair(known, std::vector<int>(vars.begin(), vars.end())))
+      .first->second;
 }
 
 Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const Env* own_env,
@@ -56,7 +68,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
   // A body that tells a variable a solved component mentions may change every unknown of
   // that component (with y = 2 x, telling x changes y): it is one of the component's
   // bodies. (A component's unknowns are mentioned by no other component.)
-  auto note = [&](int v, const Node* body) {
+  auto note = [&](int v, BodyRef body) {
     auto it = components_mentioning.find(v);
     if (it == components_mentioning.end()) return;
     for (int c : it->second) {
@@ -74,14 +86,15 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     poll_interrupt();  // a body's tells can be a whole array's variables
     added[k] = true;
     const auto& [known, vars] = tells_of(cands[k].body, cands[k].env);
+    const BodyRef body{cands[k].body, cands[k].env.get()};
     if (!known) {
-      p.unknown.push_back(cands[k].body);
+      p.unknown.push_back(body);
       any_unknown = true;
     }
     for (int v : vars) {
-      p.by_var[v].push_back(cands[k].body);
+      p.by_var[v].push_back(body);
       told.insert(v);
-      note(v, cands[k].body);
+      note(v, body);
     }
   };
   for (size_t k = 0; k < cands.size(); ++k) {
@@ -93,10 +106,8 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     bool grew_any = false;
     for (const auto& b : bools) {
       if (b.value == nullptr) continue;
-      std::set<int> reads;
-      mentioned_vars(*b.value, *b.env, reads);
-      for (int r : reads) {
-        std::vector<const Node*> sources;
+      for (int r : reads_of(*b.value, b.env).second) {
+        std::vector<BodyRef> sources;
         if (auto it = p.by_var.find(r); it != p.by_var.end()) sources = it->second;
         if (auto c = component_solving.find(r); c != component_solving.end()) {
           const auto& more = p.by_component[static_cast<size_t>(c->second)];
@@ -104,7 +115,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
         }
         if (sources.empty()) continue;
         auto& dst = p.by_var[b.var];
-        for (const Node* body : sources) {
+        for (const BodyRef& body : sources) {
           if (std::find(dst.begin(), dst.end(), body) == dst.end()) {
             dst.push_back(body);
             note(b.var, body);
@@ -141,12 +152,16 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
   auto add_sleepers = [&](size_t k) {
     sleepers_added[k] = true;
     const SleeperTells& st = sleeper_tells(sleeper_vars[k]);
-    for (const Node* body : st.unknown) {
+    // (A sleeper's bodies are no guard's own: it has no guard being judged. They go in
+    // without an environment, so they are never taken for one.)
+    for (const Node* node : st.unknown) {
+      const BodyRef body{node, nullptr};
       if (std::find(p.unknown.begin(), p.unknown.end(), body) == p.unknown.end())
         p.unknown.push_back(body);
       any_unknown = true;
     }
-    for (const auto& [u, body] : st.tells) {
+    for (const auto& [u, node] : st.tells) {
+      const BodyRef body{node, nullptr};
       auto& dst = p.by_var[u];
       if (std::find(dst.begin(), dst.end(), body) == dst.end()) dst.push_back(body);
       told.insert(u);
@@ -163,8 +178,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     for (size_t k = 0; k < cands.size(); ++k) {
       poll_interrupt();
       if (added[k]) continue;
-      std::set<int> reads;
-      bool known = mentioned_vars(*cands[k].guard, *cands[k].env, reads);
+      const auto& [known, reads] = reads_of(*cands[k].guard, cands[k].env);
       bool meets = any_unknown || (!known && !told.empty());
       for (int v : reads) meets = meets || could_change(v);
       if (!meets) continue;
@@ -179,12 +193,15 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
                            std::initializer_list<const Node*> own, const PendingTells& p,
                            const PendingTells* full) {
   if (full == nullptr) full = &p;
-  auto is_own = [&](const Node* b) { return std::find(own.begin(), own.end(), b) != own.end(); };
-  for (const Node* b : p.unknown) {
+  // (only in the guard's own environment: another object's same body is another body)
+  auto is_own = [&](const BodyRef& b) {
+    return b.second == env.get() && std::find(own.begin(), own.end(), b.first) != own.end();
+  };
+  for (const BodyRef& b : p.unknown) {
     if (!is_own(b)) return false;
   }
-  std::set<int> reads;
-  if (!mentioned_vars(guard, *env, reads)) return p.unknown.empty() && p.by_var.empty();
+  const auto& [known_reads, reads] = reads_of(guard, env);
+  if (!known_reads) return p.unknown.empty() && p.by_var.empty();
   auto undetermined = [&](int v) {
     return v >= 0 && static_cast<size_t>(v) < undetermined_now.size() &&
            undetermined_now[static_cast<size_t>(v)];
@@ -195,7 +212,7 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
     if (undetermined(v)) {
       for (const auto& [w, bodies] : full->by_var) {
         if (!undetermined(w)) continue;
-        for (const Node* b : bodies) {
+        for (const BodyRef& b : bodies) {
           if (!is_own(b)) return false;
         }
       }
@@ -206,19 +223,19 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
         (static_cast<size_t>(v) >= told_now.size() || !told_now[static_cast<size_t>(v)])) {
       auto f = full->by_var.find(v);
       if (f != full->by_var.end()) {
-        for (const Node* b : f->second) {
+        for (const BodyRef& b : f->second) {
           if (!is_own(b)) return false;
         }
       }
     }
     if (auto c = component_solving.find(v); c != component_solving.end()) {
-      for (const Node* b : p.by_component[static_cast<size_t>(c->second)]) {
+      for (const BodyRef& b : p.by_component[static_cast<size_t>(c->second)]) {
         if (!is_own(b)) return false;
       }
     }
     auto it = p.by_var.find(v);
     if (it == p.by_var.end()) continue;
-    for (const Node* b : it->second) {
+    for (const BodyRef& b : it->second) {
       if (!is_own(b)) return false;
     }
   }
@@ -379,6 +396,8 @@ struct Engine::Impl::Reach {
 void Engine::Impl::attempt_instant(const std::vector<Job>& due,
                                    const std::vector<Equation>& extra) {
   tells_cache.clear();
+  reads_cache.clear();
+  cached_envs.clear();
   calls_this_instant = 0;
   eqs.clear();
   bools.clear();
