@@ -646,6 +646,7 @@ struct Engine::Impl {
     // variable it mentions, so could change any of its unknowns.
     std::vector<std::vector<BodyRef>> by_component;
     std::vector<BodyRef> unknown;
+    std::set<BodyRef> enabled;  // the bodies that can run now (before the closure)
   };
   std::map<std::pair<const Node*, const Env*>, std::pair<bool, std::set<int>>> tells_cache;
 
@@ -718,8 +719,11 @@ struct Engine::Impl {
 
   // No pending body but the guard's own (`own`) could tell what the guard reads.
   // `full`: what could still run at all (for algebraic variables not yet told); default p.
+  // `by_enabled` (when given): set when the body found to stop the guard can run now (it is
+  // then in any closure, also one without the guard's own bodies).
   bool settled(const Expr& guard, const EnvPtr& env, std::initializer_list<const Node*> own,
-               const PendingTells& p, const PendingTells* full = nullptr);
+               const PendingTells& p, const PendingTells* full = nullptr,
+               bool* by_enabled = nullptr);
 
   // A default could fire now (its guard does not hold).
   bool can_default();

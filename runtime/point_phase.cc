@@ -87,6 +87,7 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     added[k] = true;
     const auto& [known, vars] = tells_of(cands[k].body, cands[k].env);
     const BodyRef body{cands[k].body, cands[k].env.get()};
+    if (cands[k].enabled) p.enabled.insert(body);
     if (!known) {
       p.unknown.push_back(body);
       any_unknown = true;
@@ -191,14 +192,19 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
 
 bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
                            std::initializer_list<const Node*> own, const PendingTells& p,
-                           const PendingTells* full) {
+                           const PendingTells* full, bool* by_enabled) {
   if (full == nullptr) full = &p;
   // (only in the guard's own environment: another object's same body is another body)
   auto is_own = [&](const BodyRef& b) {
     return b.second == env.get() && std::find(own.begin(), own.end(), b.first) != own.end();
   };
+  // The first body found that stops the guard (false), noting whether it can run now.
+  auto stops = [&](const BodyRef& b, const PendingTells& from) {
+    if (by_enabled != nullptr) *by_enabled = from.enabled.count(b) > 0;
+    return false;
+  };
   for (const BodyRef& b : p.unknown) {
-    if (!is_own(b)) return false;
+    if (!is_own(b)) return stops(b, p);
   }
   const auto& [known_reads, reads] = reads_of(guard, env);
   if (!known_reads) return p.unknown.empty() && p.by_var.empty();
@@ -213,7 +219,7 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
       for (const auto& [w, bodies] : full->by_var) {
         if (!undetermined(w)) continue;
         for (const BodyRef& b : bodies) {
-          if (!is_own(b)) return false;
+          if (!is_own(b)) return stops(b, *full);
         }
       }
     }
@@ -224,19 +230,19 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
       auto f = full->by_var.find(v);
       if (f != full->by_var.end()) {
         for (const BodyRef& b : f->second) {
-          if (!is_own(b)) return false;
+          if (!is_own(b)) return stops(b, *full);
         }
       }
     }
     if (auto c = component_solving.find(v); c != component_solving.end()) {
       for (const BodyRef& b : p.by_component[static_cast<size_t>(c->second)]) {
-        if (!is_own(b)) return false;
+        if (!is_own(b)) return stops(b, p);
       }
     }
     auto it = p.by_var.find(v);
     if (it == p.by_var.end()) continue;
     for (const BodyRef& b : it->second) {
-      if (!is_own(b)) return false;
+      if (!is_own(b)) return stops(b, p);
     }
   }
   return true;
@@ -446,8 +452,10 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     // guard only through its own bodies, against the closure without them.
     auto settled_here = [&](const Expr& g, const EnvPtr& env,
                             std::initializer_list<const Node*> own) {
-      if (settled(g, env, own, pending, &all_pending)) return true;
-      if (pass != 0) return false;
+      bool by_enabled = false;
+      if (settled(g, env, own, pending, &all_pending, &by_enabled)) return true;
+      // (A body that can run now is in the closure without the guard's own bodies too.)
+      if (pass != 0 || by_enabled) return false;
       PendingTells mine = pending_tells(false, env.get(), own);
       return settled(g, env, own, mine, &mine);
     };
