@@ -797,6 +797,20 @@ struct Engine::Impl {
   // (a freed one's address could come back for another environment).
   std::vector<EnvPtr> cached_envs;
   const std::pair<bool, std::vector<int>>& reads_of(const Expr& e, const EnvPtr& env);
+  // An instant's equations lowered into the point pool, for the attempt (solve_reals lowers
+  // every equation at each of the instant's solves): only those whose lowering reads no
+  // value (lowering_is_static), and for the derivatives' base they were lowered with.
+  std::unordered_map<std::pair<const Expr*, const Env*>, std::pair<int, solver::ExprId>,
+                     ExprEnvHash>
+      lowered_eqs;
+  size_t lowered_base = 0;
+  bool lowering_is_static(const Expr& e, const Env& env);
+  // The equations of the last solve whose lowering read values (an element chosen by a
+  // variable index, a sum's bounds), with what they were lowered to: solve_instant solves
+  // again when the solve changed them (`y = a[i]` with i told at the instant).
+  std::vector<std::pair<size_t, solver::ExprId>> lowered_from_values;
+  solver::ExprId lower_equation(const Equation& q);
+  bool lowering_changed();
 
   // The variables a body could tell (every branch, nested agents, the bodies of the methods
   // it calls). False when that cannot be known (a native method, calls nested too deeply).

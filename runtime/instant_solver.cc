@@ -291,6 +291,72 @@ solver::ExprId Engine::Impl::lower_point(const Expr& e, const Env& env, bool int
   return lower(e, env, lc);
 }
 
+solver::ExprId Engine::Impl::lower_equation(const Equation& q) {
+  if (q.init_var >= 0)
+    return point_pool.sub(point_pool.var(q.init_var), lower_point(*q.expr, *q.env));
+  return point_pool.sub(lower_point(*q.expr->a, *q.env), lower_point(*q.expr->b, *q.env));
+}
+
+bool Engine::Impl::lowering_changed() {
+  for (const auto& [k, r] : lowered_from_values) {
+    if (k < eqs.size() && lower_equation(eqs[k]) != r) return true;
+  }
+  return false;
+}
+
+bool Engine::Impl::lowering_is_static(const Expr& e, const Env& env) {
+  auto all = [&](std::initializer_list<const Expr*> xs) {
+    for (const Expr* x : xs) {
+      if (x != nullptr && !lowering_is_static(*x, env)) return false;
+    }
+    return true;
+  };
+  switch (e.kind) {
+    case ExprKind::kNumber:
+    case ExprKind::kBool:
+    case ExprKind::kString:
+    case ExprKind::kName:
+      return true;  // (a name's binding in its Env does not change)
+    case ExprKind::kMember:
+    case ExprKind::kDerivative:
+    case ExprKind::kUnary:
+      return all({e.a.get()});
+    case ExprKind::kIndex: {
+      // an element whose index is a number or a constant, not one read from a variable
+      const Expr& i = *e.b;
+      bool constant_index = i.kind == ExprKind::kNumber;
+      if (i.kind == ExprKind::kName) {
+        try {
+          auto c = ctx();
+          constant_index = resolve(i, env, c).kind == Ref::kConst;
+        } catch (const RunError&) {
+        }
+      }
+      return constant_index && all({e.a.get()});
+    }
+    case ExprKind::kBinary:
+      return all({e.a.get(), e.b.get()});
+    case ExprKind::kConditional:
+      return all({e.a.get(), e.b.get(), e.c.get()});
+    case ExprKind::kCall: {
+      const auto k = e.a->resolution.kind;
+      bool known = k == lang::Resolution::kPrev || k == lang::Resolution::kBuiltin ||
+                   k == lang::Resolution::kNative;
+      if (!known && e.a->kind == ExprKind::kMember) {
+        auto c = ctx();
+        known = native_member(*e.a, env, c) != nullptr && all({e.a->a.get()});
+      }
+      if (!known) return false;  // a user function is inlined: its body could be anything
+      for (const auto& arg : e.args) {
+        if (!lowering_is_static(*arg.value, env)) return false;
+      }
+      return true;
+    }
+    default:
+      return false;  // a sum: its bounds are evaluated
+  }
+}
+
 RunError Engine::Impl::structure_error(const std::string& what, const std::vector<int>& eq_idx,
                                        const std::vector<int>& var_slots) {
   lang::SourceRange first =
@@ -329,13 +395,25 @@ void Engine::Impl::solve_reals() {
   std::vector<solver::ExprId> res;
   std::vector<int> eq_of;                  // res index -> eqs index
   std::vector<std::vector<int>> mentions;  // the slots each reads, ascending
+  if (lowered_base != d0) {
+    lowered_eqs.clear();
+    lowered_base = d0;
+  }
+  lowered_from_values.clear();
   for (size_t k = 0; k < eqs.size(); ++k) {
     const auto& q = eqs[k];
     solver::ExprId r;
-    if (q.init_var >= 0) {
-      r = point_pool.sub(point_pool.var(q.init_var), lower_point(*q.expr, *q.env));
+    auto memo = lowered_eqs.find({q.expr, q.env.get()});
+    if (memo != lowered_eqs.end() && memo->second.first == q.init_var) {
+      r = memo->second.second;
     } else {
-      r = point_pool.sub(lower_point(*q.expr->a, *q.env), lower_point(*q.expr->b, *q.env));
+      r = lower_equation(q);
+      if (!lowering_is_static(*q.expr, *q.env)) {
+        lowered_from_values.push_back({k, r});
+      } else if (memo == lowered_eqs.end()) {
+        lowered_eqs.emplace(std::make_pair(q.expr, q.env.get()), std::make_pair(q.init_var, r));
+        cached_envs.push_back(q.env);
+      }
     }
     res.push_back(r);
     eq_of.push_back(static_cast<int>(k));
@@ -836,7 +914,17 @@ void Engine::Impl::solve_instant() {
     for (auto& v : model.vars) {
       if (v.derivative_var >= 0) v.deriv = model.vars[static_cast<size_t>(v.derivative_var)].value;
     }
-    if (!apply(told_bool_values())) return;
+    // An equation whose element or sum the solve's values pick anew (`y = a[i]`, i told
+    // at the instant) is solved again with them: the instant holds with its final values.
+    bool relowered = lowering_changed();
+    bool bools_changed = apply(told_bool_values());
+    if (!bools_changed && !relowered) return;
+    if (iter + 1 == kMaxBoolRounds && relowered && !bools_changed) {
+      throw RunError({}, fmt::format("at t = {}: the elements the instant's equations pick (an "
+                                     "index read from a variable) keep changing while the "
+                                     "instant is solved",
+                                     t));
+    }
   }
   throw RunError({}, fmt::format("at t = {}: boolean variables keep changing while the instant "
                                  "is solved (a bool defined through its own negation?)",

@@ -403,6 +403,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
                                    const std::vector<Equation>& extra) {
   tells_cache.clear();
   reads_cache.clear();
+  lowered_eqs.clear();
   cached_envs.clear();
   calls_this_instant = 0;
   eqs.clear();
