@@ -711,6 +711,10 @@ struct Engine::Impl {
   // set it aside; they keep stale values): a guard reading one waits while a pending body
   // could tell any of them (`available = sum(drawbar)` before the ask that tells drawbar).
   std::vector<bool> undetermined_now;
+  bool undetermined(int v) const {
+    return v >= 0 && static_cast<size_t>(v) < undetermined_now.size() &&
+           undetermined_now[static_cast<size_t>(v)];
+  }
   // ready_only: only the bodies that can fire now, without the closure. `own` (bodies in
   // `own_env`): a guard's own bodies, left out of the closure (what only they could enable
   // cannot change the guard before it fires).

@@ -138,10 +138,6 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
     std::sort(sleeper_vars.begin(), sleeper_vars.end());
   }
   std::vector<bool> sleepers_added(sleeper_vars.size(), false);
-  auto undetermined = [&](int v) {
-    return v >= 0 && static_cast<size_t>(v) < undetermined_now.size() &&
-           undetermined_now[static_cast<size_t>(v)];
-  };
   auto sleepers_may_wake = [&](int v) {
     if (any_unknown || could_change(v)) return true;
     if (!undetermined(v)) return false;
@@ -208,10 +204,6 @@ bool Engine::Impl::settled(const Expr& guard, const EnvPtr& env,
   }
   const auto& [known_reads, reads] = reads_of(guard, env);
   if (!known_reads) return p.unknown.empty() && p.by_var.empty();
-  auto undetermined = [&](int v) {
-    return v >= 0 && static_cast<size_t>(v) < undetermined_now.size() &&
-           undetermined_now[static_cast<size_t>(v)];
-  };
   for (int v : reads) {
     // A variable of the under-determined part has a stale value: a pending body that
     // tells any variable of that part may determine it.
