@@ -94,6 +94,8 @@ std::shared_ptr<const Dormancy> Engine::Impl::make_dormancy(const Job& job) {
       return true;
     }
     if (e.kind != ExprKind::kName && e.kind != ExprKind::kMember) return false;
+    // (`w[i].armed` names another variable when i changes: no witness)
+    if (!lowering_is_static(e, env)) return false;
     try {
       auto c = ctx();
       Ref r = resolve(e, env, c);

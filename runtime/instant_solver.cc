@@ -392,6 +392,22 @@ void Engine::Impl::solve_reals() {
   values_left_to_interval = false;
   size_t n = nvars();
   const size_t d0 = deriv_base();  // x' of variable i is slot d0 + i
+  // Made at this instant: a slot past those at its start, or a `new` local that took over
+  // a dead one's slot (local_env).
+  auto made_at_this_instant = [&](int sl) {
+    return sl >= first_fresh || (static_cast<size_t>(sl) < n &&
+                                 model.vars[static_cast<size_t>(sl)].made == stats.point_phases);
+  };
+  // "Declared first": the slots in the order their variables were made (their order
+  // unless a local took over a slot), values before derivatives.
+  auto slot_made_before = [&](int a, int b) {
+    auto order = [&](int sl) {
+      bool der = static_cast<size_t>(sl) >= d0;
+      size_t v = der ? static_cast<size_t>(sl) - d0 : static_cast<size_t>(sl);
+      return std::make_pair(der, v < n ? model.vars[v].serial : static_cast<long>(v));
+    };
+    return order(a) < order(b);
+  };
   std::vector<solver::ExprId> res;
   std::vector<int> eq_of;                  // res index -> eqs index
   std::vector<std::vector<int>> mentions;  // the slots each reads, ascending
@@ -459,10 +475,33 @@ void Engine::Impl::solve_reals() {
   };
   // The structural decisions below (which held variables to free, which equations to set
   // aside) depend only on the equations and the first unknowns: remember them.
+  // They also depend on which slots were made at this instant (those are freed first) and,
+  // once a `new` local has taken over a dead one's slot, on the order the slots' variables
+  // were made in ("declared first"): a decision made when a slot was fresh must not be
+  // replayed when it is not (or the other way round).
   std::vector<int> key0;
   for (auto r : res) key0.push_back(r.index);
   key0.push_back(-1);
   key0.insert(key0.end(), unknown.begin(), unknown.end());
+  {
+    std::vector<int> slots;
+    for (const auto& m : mentions) slots.insert(slots.end(), m.begin(), m.end());
+    std::sort(slots.begin(), slots.end());
+    slots.erase(std::unique(slots.begin(), slots.end()), slots.end());
+    key0.push_back(-2);
+    for (int sl : slots) {
+      if (made_at_this_instant(sl)) key0.push_back(sl);
+    }
+    if (locals_reused) {
+      std::vector<int> rank(slots.size());
+      for (size_t k = 0; k < rank.size(); ++k) rank[k] = static_cast<int>(k);
+      std::sort(rank.begin(), rank.end(), [&](int a, int b) {
+        return slot_made_before(slots[static_cast<size_t>(a)], slots[static_cast<size_t>(b)]);
+      });
+      key0.push_back(-3);
+      key0.insert(key0.end(), rank.begin(), rank.end());
+    }
+  }
   // Keeps only the equations at the positions `keep` says yes to.
   auto filter = [&](const std::function<bool(int)>& keep) {
     std::vector<solver::ExprId> res2;
@@ -557,30 +596,13 @@ void Engine::Impl::solve_reals() {
           // and a linear search per slot made this quadratic in the model's size.)
           std::vector<int> fresh, lhs, other;
           std::set<int> in_fresh, in_lhs, in_other;
-          // Made at this instant: a slot past those at its start, or a `new` local that
-          // took over a dead one's slot (local_env).
-          auto made_now = [&](int sl) {
-            return sl >= first_fresh ||
-                   (static_cast<size_t>(sl) < n &&
-                    model.vars[static_cast<size_t>(sl)].made == stats.point_phases);
-          };
-          // "Declared first": the slots in the order their variables were made (their
-          // order unless a local took over a slot), values before derivatives.
-          auto made_before = [&](int a, int b) {
-            auto order = [&](int sl) {
-              bool der = static_cast<size_t>(sl) >= d0;
-              size_t v = der ? static_cast<size_t>(sl) - d0 : static_cast<size_t>(sl);
-              return std::make_pair(der, v < n ? model.vars[v].serial : static_cast<long>(v));
-            };
-            return order(a) < order(b);
-          };
           for (int k : sr.overdetermined_equations) {
             int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
             std::vector<int> ms = mentions[static_cast<size_t>(k)];
-            if (locals_reused) std::sort(ms.begin(), ms.end(), made_before);
+            if (locals_reused) std::sort(ms.begin(), ms.end(), slot_made_before);
             for (int sl : ms) {
               if (!fixed_candidate[static_cast<size_t>(sl)] || unknown.count(sl)) continue;
-              bool fresh_slot = made_now(sl);
+              bool fresh_slot = made_at_this_instant(sl);
               auto& bucket = fresh_slot ? fresh : (sl == l ? lhs : other);
               auto& seen = fresh_slot ? in_fresh : (sl == l ? in_lhs : in_other);
               if (seen.insert(sl).second) bucket.push_back(sl);
