@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "runtime/engine_impl.h"
+#include "solver/ops.h"
 
 namespace hcc::runtime {
 
@@ -38,23 +39,6 @@ lang::BinaryOp flipped(lang::BinaryOp op) {
 bool is_comparison(lang::BinaryOp op) {
   return op == lang::BinaryOp::kEq || op == lang::BinaryOp::kNe || op == lang::BinaryOp::kLt ||
          op == lang::BinaryOp::kLe || op == lang::BinaryOp::kGt || op == lang::BinaryOp::kGe;
-}
-
-bool compare(lang::BinaryOp op, double a, double b) {
-  switch (op) {
-    case lang::BinaryOp::kEq:
-      return a == b;
-    case lang::BinaryOp::kNe:
-      return a != b;
-    case lang::BinaryOp::kLt:
-      return a < b;
-    case lang::BinaryOp::kLe:
-      return a <= b;
-    case lang::BinaryOp::kGt:
-      return a > b;
-    default:
-      return a >= b;
-  }
 }
 
 void conjuncts(const Expr& e, std::vector<const Expr*>& out) {
@@ -206,7 +190,7 @@ bool Engine::Impl::try_sleep(Persistent& p) {
         if (w.kind == Witness::kBool) {
           holds = (x != 0.0) != w.negated;
         } else {
-          holds = compare(w.op, x, w.k);
+          holds = solver::apply_binary(op_of(w.op), x, w.k) != 0.0;
         }
       }
       if (!holds) {

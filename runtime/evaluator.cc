@@ -19,6 +19,9 @@ using lang::UnaryOp;
 
 namespace {
 
+// (the one of evaluator.h, overloaded by the builtins one below)
+using ::hcc::runtime::op_of;
+
 Ref from_binding(const Binding& b) {
   Ref r;
   r.binding = &b;
@@ -124,38 +127,6 @@ std::optional<solver::Op> op_of(lang::BuiltinFn f) {
   return std::nullopt;
 }
 
-solver::Op op_of(BinaryOp op) {
-  switch (op) {
-    case BinaryOp::kAdd:
-      return solver::Op::kAdd;
-    case BinaryOp::kSub:
-      return solver::Op::kSub;
-    case BinaryOp::kMul:
-      return solver::Op::kMul;
-    case BinaryOp::kDiv:
-      return solver::Op::kDiv;
-    case BinaryOp::kPow:
-      return solver::Op::kPow;
-    case BinaryOp::kEq:
-      return solver::Op::kEq;
-    case BinaryOp::kNe:
-      return solver::Op::kNe;
-    case BinaryOp::kLt:
-      return solver::Op::kLt;
-    case BinaryOp::kLe:
-      return solver::Op::kLe;
-    case BinaryOp::kGt:
-      return solver::Op::kGt;
-    case BinaryOp::kGe:
-      return solver::Op::kGe;
-    case BinaryOp::kAnd:
-      return solver::Op::kAnd;
-    case BinaryOp::kOr:
-      return solver::Op::kOr;
-  }
-  return solver::Op::kAdd;
-}
-
 // The value of `v` as an int argument of `what`, or a located run error.
 long long int_argument(double v, const Expr& where, const char* what) {
   if (!lang::is_int_value(v)) {
@@ -242,6 +213,38 @@ const NativeFunction* native_function(const Expr& callee, const EvalContext& ctx
 }
 
 }  // namespace
+
+solver::Op op_of(BinaryOp op) {
+  switch (op) {
+    case BinaryOp::kAdd:
+      return solver::Op::kAdd;
+    case BinaryOp::kSub:
+      return solver::Op::kSub;
+    case BinaryOp::kMul:
+      return solver::Op::kMul;
+    case BinaryOp::kDiv:
+      return solver::Op::kDiv;
+    case BinaryOp::kPow:
+      return solver::Op::kPow;
+    case BinaryOp::kEq:
+      return solver::Op::kEq;
+    case BinaryOp::kNe:
+      return solver::Op::kNe;
+    case BinaryOp::kLt:
+      return solver::Op::kLt;
+    case BinaryOp::kLe:
+      return solver::Op::kLe;
+    case BinaryOp::kGt:
+      return solver::Op::kGt;
+    case BinaryOp::kGe:
+      return solver::Op::kGe;
+    case BinaryOp::kAnd:
+      return solver::Op::kAnd;
+    case BinaryOp::kOr:
+      return solver::Op::kOr;
+  }
+  return solver::Op::kAdd;
+}
 
 // The environment a function's body runs in: its owner object, and a slot for each
 // parameter (bound by the caller).

@@ -126,6 +126,9 @@ struct EvalContext {
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);
+/// The solver's operator for a binary operator of the language (solver/ops.h gives its
+/// value: the one definition of what `<`, `==`... mean on numbers).
+solver::Op op_of(lang::BinaryOp op);
 /// The environment a user function's body runs in (f a Ref::kFunction): its owner object,
 /// and one local slot per parameter, for the caller to bind.
 Env function_env(const Ref& f, const Model& model);
