@@ -815,6 +815,21 @@ struct Engine::Impl {
   std::vector<std::pair<size_t, solver::ExprId>> lowered_from_values;
   solver::ExprId lower_equation(const Equation& q);
   bool lowering_changed();
+  // The interval's equations lowered into the point pool (prev(x) read as x), kept from one
+  // interval to the next: hold-still repair, algebraic_rates and mode_for lower the same
+  // equations at every interval. Only those whose lowering reads no value
+  // (lowering_is_static), for the derivatives' base they were lowered with; all dropped
+  // beyond kMaxCachedIncidences entries. An entry holds its environment weakly (a scope
+  // that ends frees its `new` locals' slots): one whose environment is gone is stale (its
+  // address may have come back for another).
+  struct IntervalLowered {
+    std::weak_ptr<const Env> env;
+    solver::ExprId r;
+  };
+  std::unordered_map<std::pair<const Expr*, const Env*>, IntervalLowered, ExprEnvHash>
+      interval_lowered;
+  size_t interval_lowered_base = 0;
+  solver::ExprId lower_interval_equation(const Equation& q);
 
   // The variables a body could tell (every branch, nested agents, the bodies of the methods
   // it calls). False when that cannot be known (a native method, calls nested too deeply).

@@ -297,6 +297,24 @@ solver::ExprId Engine::Impl::lower_equation(const Equation& q) {
   return point_pool.sub(lower_point(*q.expr->a, *q.env), lower_point(*q.expr->b, *q.env));
 }
 
+solver::ExprId Engine::Impl::lower_interval_equation(const Equation& q) {
+  const size_t d0 = deriv_base();
+  if (interval_lowered_base != d0 || interval_lowered.size() >= kMaxCachedIncidences) {
+    interval_lowered.clear();
+    interval_lowered_base = d0;
+  }
+  const auto key = std::make_pair(q.expr, q.env.get());
+  auto it = interval_lowered.find(key);
+  if (it != interval_lowered.end()) {
+    if (!it->second.env.expired()) return it->second.r;
+    interval_lowered.erase(it);
+  }
+  solver::ExprId r =
+      point_pool.sub(lower_point(*q.expr->a, *q.env, true), lower_point(*q.expr->b, *q.env, true));
+  if (lowering_is_static(*q.expr, *q.env)) interval_lowered.emplace(key, IntervalLowered{q.env, r});
+  return r;
+}
+
 bool Engine::Impl::lowering_changed() {
   for (const auto& [k, r] : lowered_from_values) {
     if (k < eqs.size() && lower_equation(eqs[k]) != r) return true;

@@ -13,10 +13,7 @@ bool Engine::Impl::repair_with_newton(const ModeParts& parts, Mode& mode) {
   size_t n = nvars();
   const size_t d0 = deriv_base();
   std::vector<solver::ExprId> res;
-  for (const auto& q : parts.eqs) {
-    res.push_back(point_pool.sub(lower_point(*q.expr->a, *q.env, true),
-                                 lower_point(*q.expr->b, *q.env, true)));
-  }
+  for (const auto& q : parts.eqs) res.push_back(lower_interval_equation(q));
   for (int v : mode.links) {
     int below = model.vars[static_cast<size_t>(v)].derivative_of;
     res.push_back(point_pool.sub(point_pool.var(static_cast<int>(d0) + below), point_pool.var(v)));
@@ -138,10 +135,9 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
   std::vector<solver::ExprId> res;
   std::set<int> unknown, algebraic;
   for (const auto& q : parts.eqs) {
-    auto r = point_pool.sub(lower_point(*q.expr->a, *q.env, true),
-                            lower_point(*q.expr->b, *q.env, true));
+    auto r = lower_interval_equation(q);
     res.push_back(r);
-    for (int s : solver::incidence(point_pool, r).vars) {
+    for (int s : point_vars(r)) {
       if (static_cast<size_t>(s) >= d0) {
         unknown.insert(s);  // a derivative
         continue;

@@ -17,16 +17,15 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   std::set<int> mentioned;
   std::vector<solver::ExprId> scratch;
   for (const auto& q : parts.eqs) {
-    auto r = point_pool.sub(lower_point(*q.expr->a, *q.env, true),
-                            lower_point(*q.expr->b, *q.env, true));
+    auto r = lower_interval_equation(q);
     scratch.push_back(r);
-    for (int s : solver::incidence(point_pool, r).vars) {
+    for (int s : point_vars(r)) {
       mentioned.insert(static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s);
     }
   }
   std::set<int> derived;  // variables whose derivative an equation of the mode mentions
   for (auto r : scratch) {
-    for (int s : solver::incidence(point_pool, r).vars) {
+    for (int s : point_vars(r)) {
       if (static_cast<size_t>(s) >= d0) derived.insert(s - static_cast<int>(d0));
     }
   }
@@ -100,7 +99,7 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     std::vector<solver::ExprId> kept_scratch;
     for (size_t k = 0; k < parts.eqs.size(); ++k) {
       bool has_unknown = false;
-      for (int s : solver::incidence(point_pool, scratch[k]).vars) {
+      for (int s : point_vars(scratch[k])) {
         int v = static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s;
         if (unknown_set.count(v)) has_unknown = true;
       }
