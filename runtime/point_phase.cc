@@ -268,8 +268,9 @@ struct Engine::Impl::Reach {
     size_t eqs, bools, asks, watchers, calls;
   };
   explicit Reach(Impl& i) : impl(i) {}
+  using Vars = std::vector<int>;  // (a variable may be in it twice)
   // Joins all of `vars`; the first of them, or -1.
-  int join(const std::set<int>& vars) {
+  int join(const Vars& vars) {
     int first = -1;
     for (int v : vars) {
       if (first < 0) {
@@ -280,53 +281,61 @@ struct Engine::Impl::Reach {
     }
     return first;
   }
-  void reads(const Expr& e, const Env& env, std::set<int>& into) {
-    if (!impl.mentioned_vars(e, env, into)) ok = false;
+  void reads(const Expr& e, const Env& env, Vars& into) {
+    std::set<int> vars;
+    if (!impl.mentioned_vars(e, env, vars)) ok = false;
+    into.insert(into.end(), vars.begin(), vars.end());
   }
-  void tells(const Node* body, const EnvPtr& env, std::set<int>& into) {
+  // (The same, remembered for the attempt: reads_of.)
+  void reads(const Expr& e, const EnvPtr& env, Vars& into) {
+    const auto& [known, vars] = impl.reads_of(e, env);
+    if (!known) ok = false;
+    into.insert(into.end(), vars.begin(), vars.end());
+  }
+  void tells(const Node* body, const EnvPtr& env, Vars& into) {
     if (body == nullptr) return;
     const auto& [known, vars] = impl.tells_of(body, env);
     if (!known) ok = false;
-    into.insert(vars.begin(), vars.end());
+    into.insert(into.end(), vars.begin(), vars.end());
   }
-  void of_equation(const Equation& q, std::set<int>& into) {
-    if (q.init_var >= 0) into.insert(q.init_var);
-    reads(*q.expr, *q.env, into);
+  void of_equation(const Equation& q, Vars& into) {
+    if (q.init_var >= 0) into.push_back(q.init_var);
+    reads(*q.expr, q.env, into);
   }
-  void of_bool(const BoolTell& b, std::set<int>& into) {
-    into.insert(b.var);
-    if (b.value != nullptr) reads(*b.value, *b.env, into);
+  void of_bool(const BoolTell& b, Vars& into) {
+    into.push_back(b.var);
+    if (b.value != nullptr) reads(*b.value, b.env, into);
   }
-  void of_ask(const Ask& a, std::set<int>& into) {
-    reads(*a.node->expr, *a.env, into);
+  void of_ask(const Ask& a, Vars& into) {
+    reads(*a.node->expr, a.env, into);
     tells(a.node->body.get(), a.env, into);
     tells(a.node->else_body.get(), a.env, into);
   }
-  void of_watcher(const Watcher& w, std::set<int>& into) {
-    reads(*w.cond, *w.env, into);
+  void of_watcher(const Watcher& w, Vars& into) {
+    reads(*w.cond, w.env, into);
     if (w.kind != Watcher::kWatching) tells(w.body, w.env, into);
   }
   // Everything of this instant as it stands.
   void build() {
     for (const auto& q : impl.eqs) {
-      std::set<int> v;
+      Vars v;
       of_equation(q, v);
       join(v);
     }
     for (const auto& b : impl.bools) {
-      std::set<int> v;
+      Vars v;
       of_bool(b, v);
       join(v);
     }
     for (const auto& a : impl.asks) {
       if (a.fired || a.default_fired) continue;
-      std::set<int> v;
+      Vars v;
       of_ask(a, v);
       join(v);
     }
     for (const auto& w : impl.watchers) {
       if (w.done || !alive(w.scope)) continue;
-      std::set<int> v;
+      Vars v;
       of_watcher(w, v);
       join(v);
     }
@@ -367,7 +376,7 @@ struct Engine::Impl::Reach {
     }
   }
   void join_added(const Mark& m, const Expr& guard, const Env& env) {
-    std::set<int> v;
+    Vars v;
     reads(guard, env, v);
     for (size_t k = m.eqs; k < impl.eqs.size(); ++k) of_equation(impl.eqs[k], v);
     for (size_t k = m.bools; k < impl.bools.size(); ++k) of_bool(impl.bools[k], v);
@@ -379,7 +388,7 @@ struct Engine::Impl::Reach {
   // Whether a guard reads nothing a firing of this pass reached.
   bool untouched(const Expr& guard, const Env& env) {
     if (!ok) return false;
-    std::set<int> v;
+    Vars v;
     reads(guard, env, v);
     if (!ok) return false;
     std::set<int> roots;
