@@ -227,6 +227,11 @@ constexpr double kRuntimeReselectGrowth = 2.0;
 // of the weight on Robertson's y3), well below what IDA's error test accepts, so a value
 // the instant really changed restarts IDA.
 constexpr double kResumeTolerance = 0.1;
+// A mode's residuals at the interval's start within this are consistent: no IDACalcIC
+// (interval_phase). Rounding of the point phase's solve leaves
+// 1e-12 or less on the models of the tests; a mode that differs from the point's (a bool
+// no longer told, a switch on another branch) leaves far more.
+constexpr double kConsistentResidual = 1e-9;
 // A reduced mode keeps the compiled systems of at most this many selections besides the
 // current one (the oldest goes first): a mechanism meets a few choices of states again and
 // again, and each costs its tapes' memory.
@@ -954,6 +959,8 @@ struct Engine::Impl {
 
   // The interval's agents with the plain bools settled on the right limit (interval_phase).
   void collect_settled(ModeParts& parts);
+  // The atoms of the live watchers' conditions, root functions of the interval's mode.
+  void add_watcher_atoms(ModeParts& parts);
   bool root_located = false;  // the current instant's time came from a root (EvalContext)
   bool edge_after = false;    // interval_phase stopped for an edge right after the instant
 

@@ -4,6 +4,7 @@
 // integrating to a root, a switch, a timer or the end.
 #include "runtime/engine_impl.h"
 #include "runtime/root_filter.h"
+#include "solver/domain_error.h"
 #include "solver/switches.h"
 
 namespace hcc::runtime {
@@ -96,6 +97,15 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
       throw RunError(
           {}, fmt::format("at t = {}: boolean variables do not settle at the start of the interval",
                           t));
+  }
+}
+
+void Engine::Impl::add_watcher_atoms(ModeParts& parts) {
+  for (const auto& w : watchers) {
+    if (alive(w.scope) && !w.done) {
+      parts.envs.push_back(w.env);
+      for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
+    }
   }
 }
 
@@ -424,12 +434,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     return {};
   }
   restore_algebraic_rates();
-  for (const auto& w : watchers) {
-    if (alive(w.scope) && !w.done) {
-      parts.envs.push_back(w.env);
-      for_each_atom(*w.cond, [&](const Expr& a) { parts.atoms.push_back({&a, w.env.get()}); });
-    }
-  }
+  add_watcher_atoms(parts);
   // The roots of the instant just past: their values carry the root's location error, so
   // the root filter below may take a crossing right after the start for g catching up.
   std::set<Atom> last_roots;
@@ -506,7 +511,8 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     solver::EvalPoint at{y.data(), yp.data(), p.data(), t};
     for (auto r : mode.residuals)
       worst = std::max(worst, std::abs(solver::evaluate(*mode.pool, r, at)));
-    if (!(worst <= 1e-9)) {
+    if (!(worst <= kConsistentResidual)) {
+      const std::vector<double> before = y;
       try {
         ida.calc_ic(std::min(stop, t + opt.dt));
         copy_back();
@@ -522,6 +528,28 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           yp[k] = model.vars[static_cast<size_t>(v)].deriv;
         }
         init_ida(mode, t, y, yp);
+      }
+      // The right limit was judged, and the mode built, on the point's values: those of the
+      // instant's equations, or after a restart at a switch those of the branch just left.
+      // An algebraic variable computed through a branch (`y = floor(x)`, then `z = (y >
+      // 0.5 ? 10 : 0)`; `y = a[i]` with `i = floor(x)`) has its interval value only now;
+      // the mode may have frozen a switch or picked an element on the stale one, and a
+      // bool or a guard judged on the right limit may read it. When such a value moved
+      // beyond IDA's error weight, the interval starts again from the consistent values
+      // (a restart, no instant): its second build judges and freezes on them (a chain of
+      // such variables takes a restart per link).
+      if (!mode.reduction) {
+        const auto& differential = ida.differential();
+        for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+          int v = mode.unknowns[k];
+          if (v < 0 || (k < differential.size() && differential[k])) continue;
+          double now = model.vars[static_cast<size_t>(v)].value;
+          if (std::abs(now - before[k]) >
+              opt.rtol * std::max(std::abs(now), std::abs(before[k])) + opt.atol) {
+            switched = true;
+            return {};
+          }
+        }
       }
     }
   }
