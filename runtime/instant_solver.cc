@@ -1,5 +1,6 @@
 // Solving an instant's equations: lowering to the point pool, the real equations in BLT
 // order (structure errors naming the equations), and the bool tells, to a fixed point.
+#include <functional>
 #include <unordered_map>
 
 #include "runtime/engine_impl.h"
@@ -634,8 +635,51 @@ void Engine::Impl::solve_reals() {
           for (int v : other) {
             if (in_order.insert(v).second) order.push_back(v);
           }
+          // In that order, a held variable is freed only when it can be matched to a surplus
+          // equation (an augmenting path in the over-determined part, Kuhn's algorithm),
+          // until the part is square: `s = c, p = 3` with c made at this instant frees c and
+          // p whatever the order of the equations (the first two of the ranking, c and s,
+          // left p = 3 over-determined in one order of the agents and not in the other).
+          // When none can be (nothing to match), the first ones are freed as they are.
           if (!order.empty() && surplus > 0) {
-            for (size_t i = 0; i < order.size() && i < surplus; ++i) unknown.insert(order[i]);
+            const std::vector<int>& od = sr.overdetermined_equations;
+            std::unordered_map<int, std::vector<int>> eqs_of;  // slot -> positions in od
+            for (size_t e = 0; e < od.size(); ++e) {
+              for (int sl : mentions[static_cast<size_t>(od[e])])
+                eqs_of[sl].push_back(static_cast<int>(e));
+            }
+            std::vector<int> match(od.size(), -1);  // position in od -> the slot it solves
+            std::vector<char> seen;
+            std::function<bool(int)> augment = [&](int sl) {
+              auto it = eqs_of.find(sl);
+              if (it == eqs_of.end()) return false;
+              for (int e : it->second) {
+                auto ue = static_cast<size_t>(e);
+                if (seen[ue]) continue;
+                seen[ue] = 1;
+                if (match[ue] < 0 || augment(match[ue])) {
+                  match[ue] = sl;
+                  return true;
+                }
+              }
+              return false;
+            };
+            for (int j : sr.overdetermined_variables) {
+              seen.assign(od.size(), 0);
+              augment(unk[static_cast<size_t>(j)]);
+            }
+            size_t freed = 0;
+            for (int v : order) {
+              if (freed == surplus) break;
+              seen.assign(od.size(), 0);
+              if (augment(v)) {
+                unknown.insert(v);
+                ++freed;
+              }
+            }
+            if (freed == 0) {
+              for (size_t i = 0; i < order.size() && i < surplus; ++i) unknown.insert(order[i]);
+            }
             continue;
           }
           // The initial value of a discrete or algebraic variable is the weakest tell: when
