@@ -203,9 +203,17 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     }
     for (size_t k = 0; k < low.params.size(); ++k)
       p0[k] = model.vars[static_cast<size_t>(low.params[k])].value;
-    low.frozen = solver::freeze_switches(pool, sys.residuals,
-                                         solver::SwitchPoint{y0, yp0, p0, t, {}, on_boundary});
-    sys.residuals = low.frozen.exprs;
+    // The atoms' root functions are frozen with the equations: an atom that jumps
+    // (`floor(x) > 2`) is constant on each branch, and the restart at its switch judges
+    // the guard on the new branch's right limit (an edge), where a root at the jump was
+    // judged by the direction it jumped in (true at t = 2, where floor(x) = 2).
+    std::vector<solver::ExprId> all = sys.residuals;
+    const auto equations = static_cast<std::ptrdiff_t>(sys.residuals.size());
+    all.insert(all.end(), sys.roots.begin(), sys.roots.end());
+    low.frozen =
+        solver::freeze_switches(pool, all, solver::SwitchPoint{y0, yp0, p0, t, {}, on_boundary});
+    sys.residuals.assign(low.frozen.exprs.begin(), low.frozen.exprs.begin() + equations);
+    sys.roots.assign(low.frozen.exprs.begin() + equations, low.frozen.exprs.end());
     for (auto g : low.frozen.switches) sys.roots.push_back(g);
     return low;
   };
