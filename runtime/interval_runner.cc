@@ -91,6 +91,17 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
       }
     }
     if (!changed && !rates_changed) {
+      // A discrete bool keeps its value through the interval: one told a different value
+      // on this right limit (`b = x > 1` with x reset onto 1 and rising: false at the
+      // instant, true here) changes at an instant at t+ (an edge, interval_phase), else
+      // it kept the instant's value for ever (the comparison's root function starts at
+      // zero and never crosses).
+      discrete_bool_edge = false;
+      for (size_t i = 0; i < nvars(); ++i) {
+        const Variable& v = model.vars[i];
+        if (v.type == lang::TypeKind::kBool && v.discrete && next[i] >= 0 && next[i] != v.value)
+          discrete_bool_edge = true;
+      }
       return;
     }
     if (pass > kMaxSettleRounds)
@@ -396,7 +407,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });
     stop = timers.empty() ? opt.t_end : std::min(opt.t_end, timers.begin()->first);
   }
-  bool edge = false;
+  bool edge = discrete_bool_edge;
   for (auto& w : watchers) {
     if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
     bool right = guard_right(*w.cond, *w.env);
