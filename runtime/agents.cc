@@ -33,6 +33,23 @@ void Engine::Impl::add_persistent(const Job& job) {
   persistent.push_back(std::move(p));
 }
 
+bool Engine::Impl::start_wait(const Job& job) {
+  const Node& n = *job.node;
+  auto c = ctx();
+  double d = eval(*n.expr, *job.env, c);
+  if (!(d >= 0.0) || !std::isfinite(d)) {
+    RunError err(n.expr->range, fmt::format("wait needs a finite delay >= 0, got {}", d));
+    err.notes = call_notes(job.env.get());
+    throw err;
+  }
+  if (d == 0.0) {
+    expand({n.body.get(), job.env, job.scope});
+    return true;
+  }
+  timers.emplace(t + d, Job{n.body.get(), job.env, job.scope});
+  return false;
+}
+
 void Engine::Impl::expand(const Job& job) {
   const Node& n = *job.node;
   switch (n.kind) {
@@ -80,18 +97,14 @@ void Engine::Impl::expand(const Job& job) {
       break;
     }
     case NodeKind::kWait: {
-      auto c = ctx();
-      double d = eval(*n.expr, *job.env, c);
-      if (!(d >= 0.0) || !std::isfinite(d)) {
-        RunError err(n.expr->range, fmt::format("wait needs a finite delay >= 0, got {}", d));
-        err.notes = call_notes(job.env.get());
-        throw err;
+      // A delay that reads a variable is the instant's value of it: taken when the instant
+      // has reached its fixed point (attempt_instant), not when the wait is met (k told 2
+      // at this instant by a tell met later, `wait k` ran after the old k).
+      if (const auto& [known, vars] = reads_of(*n.expr, job.env); !known || !vars.empty()) {
+        pending_waits.push_back(job);
+        break;
       }
-      if (d == 0.0) {
-        expand({n.body.get(), job.env, job.scope});
-      } else {
-        timers.emplace(t + d, Job{n.body.get(), job.env, job.scope});
-      }
+      start_wait(job);
       break;
     }
     case NodeKind::kNew: {

@@ -511,6 +511,15 @@ struct Engine::Impl {
   std::vector<BoolTell> bools;
   std::vector<Ask> asks;
   std::vector<Call> calls;
+  // The waits met at this attempt whose delay reads a variable: started after a solve once
+  // nothing pending can tell what the delay reads, or at the fixed point (attempt_instant),
+  // with the instant's values.
+  std::vector<Job> pending_waits;
+  // A wait's delay taken now: its body at this instant (0: true) or a timer.
+  bool start_wait(const Job& job);
+  // Starts the pending waits (all, or those whose delays are settled); true when a body
+  // ran at this instant.
+  bool start_pending_waits(bool settled_only);
   std::vector<Job> prints;
 
   Impl(Model& m, const NativeRegistry& n, EngineOptions o, Recorder& r, std::ostream& p);

@@ -400,6 +400,24 @@ struct Engine::Impl::Reach {
   }
 };
 
+bool Engine::Impl::start_pending_waits(bool settled_only) {
+  if (pending_waits.empty()) return false;
+  std::optional<PendingTells> pending;
+  if (settled_only) pending = pending_tells(false);
+  std::vector<Job> waits = std::move(pending_waits);
+  pending_waits.clear();
+  bool ran = false;
+  for (const auto& j : waits) {
+    if (!alive(j.scope)) continue;
+    if (settled_only && !settled(*j.node->expr, j.env, {}, *pending)) {
+      pending_waits.push_back(j);
+      continue;
+    }
+    if (start_wait(j)) ran = true;
+  }
+  return ran;
+}
+
 void Engine::Impl::attempt_instant(const std::vector<Job>& due,
                                    const std::vector<Equation>& extra) {
   tells_cache.clear();
@@ -411,6 +429,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
   bools.clear();
   asks.clear();
   calls.clear();
+  pending_waits.clear();
   prints.clear();
   for (const auto& q : extra) {
     if (model.vars[static_cast<size_t>(q.init_var)].type == lang::TypeKind::kBool) {
@@ -429,9 +448,26 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     if (guard == 0) root_values_to_refresh = true;
     solve_instant();
     wake_changed();  // (a sleeper's asks join the others, judged below)
-    bool progress = false;
+    // The waits whose delays are settled (nothing still pending can tell what they read)
+    // start on the solved values; a body that runs now is solved before guards are judged.
+    bool progress = start_pending_waits(true);
+    // A method's arguments are the instant's values: a call whose argument reads what a
+    // body still pending could tell waits for it, as a guard does (`m(k)` beside `if go
+    // then k = 2` was given the old k), until the fixed point (below).
+    std::optional<PendingTells> call_pending;
     for (size_t i = 0; i < calls.size(); ++i) {
       if (calls[i].done) continue;
+      bool settled_args = true;
+      for (const auto& arg : calls[i].expr->args) {
+        const auto& [known, vars] = reads_of(*arg.value, calls[i].env);
+        if (known && vars.empty()) continue;
+        if (!call_pending) call_pending = pending_tells(false);
+        if (!settled(*arg.value, calls[i].env, {}, *call_pending)) {
+          settled_args = false;
+          break;
+        }
+      }
+      if (!settled_args) continue;
       calls[i].done = true;
       Call copy = calls[i];
       fire_call(copy);
@@ -616,6 +652,17 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         expand({body, copy.env, copy.scope});
         after_firing(m, *copy.node->expr, *copy.env);
       }
+    }
+    // At the fixed point the waits still pending start (a cycle: their delays read what
+    // they may tell); a delay of 0 runs its body now, and the fixed point is sought again.
+    if (!progress && start_pending_waits(false)) progress = true;
+    // So do the calls still waiting (their arguments read what they may tell: a cycle).
+    for (size_t i = 0; i < calls.size() && !progress; ++i) {
+      if (calls[i].done) continue;
+      calls[i].done = true;
+      Call copy = calls[i];
+      fire_call(copy);
+      progress = true;
     }
     if (!progress) break;
   }

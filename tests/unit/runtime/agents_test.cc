@@ -144,12 +144,14 @@ TEST(Expand, WaitSetsATimerAtNowPlusItsDelayAndZeroRunsNow) {
 }
 
 TEST(Expand, ANegativeWaitIsARunError) {
-  // x is 0 at the start: the delay is -2 (a constant one the checker refuses already).
+  // x is 0 at the start: the delay is -2 (a constant one the checker refuses already). A
+  // delay that reads a variable is taken with the instant's values: the wait is pending
+  // after the expansion, and starting it is the error.
   EngineParts parts(std::string(kDecls) + "wait x - 2 do n = 1");
   ASSERT_TRUE(parts.ok());
-  auto r = thrown_by([&] {
-    for (const auto& job : parts.initial_jobs()) parts.impl().expand(job);
-  });
+  for (const auto& job : parts.initial_jobs()) parts.impl().expand(job);
+  EXPECT_EQ(parts.impl().pending_waits.size(), 1u);
+  auto r = thrown_by([&] { parts.impl().start_pending_waits(false); });
   EXPECT_TRUE(r.thrown);
   EXPECT_NE(r.message.find("wait needs a finite delay >= 0, got -2"), std::string::npos)
       << r.message;
