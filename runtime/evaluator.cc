@@ -637,6 +637,9 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
                                             "undefined",
                                             ctx.t, a, lang::to_string(e.binary_op), b));
       }
+      // Ints are exact (docs/language.md, whole numbers up to 2^53 - 1): no boundary to
+      // judge (the boundary tolerance made 10^15 + 1 == 10^15 hold).
+      if (e.a->int_typed() && e.b->int_typed()) return solver::apply_binary(op, a, b);
       bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
       bool at_root = false;
       if (ctx.zero_atoms != nullptr) {
