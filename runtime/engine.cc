@@ -61,22 +61,48 @@ void Engine::Impl::run_loop() {
       t = stop;
     } else {
       double t_before = t;
+      consistency_restart = false;
       fired = interval_phase(stop);
       if (edge_after) {
         edge_after = false;
+        after_switch_restart = false;
+        switch_restarts_here = consistency_restarts_here = 0;
         edge_instant();
         continue;
       }
+      if (!switched || !fired.empty()) {
+        after_switch_restart = false;
+        switch_restarts_here = consistency_restarts_here = 0;
+      }
       if (switched && fired.empty()) {
-        // A discontinuity, not an event: the next interval starts on the new branch.
-        switch_restarts_here =
-            t - t_before <= kSameTime * std::max(1.0, std::abs(t)) ? switch_restarts_here + 1 : 0;
-        if (switch_restarts_here > kMaxSwitchRestarts) {
-          throw RunError({}, fmt::format("at t = {}: a function with a kink or a jump (abs, "
-                                         "min, max, sign, floor, a comparison or ?:) switches "
-                                         "back and forth without time advancing (a sliding "
-                                         "mode); not supported yet",
-                                         t));
+        const bool advanced = t - t_before > kSameTime * std::max(1.0, std::abs(t));
+        if (consistency_restart) {
+          if (++consistency_restarts_here > kMaxConsistencyRestarts) {
+            throw RunError({}, fmt::format("at t = {}: the algebraic values at the start of the "
+                                           "interval do not settle (each consistent start "
+                                           "moves them again: {} restarts)",
+                                           t, kMaxConsistencyRestarts));
+          }
+        } else {
+          // A discontinuity, not an event: the next interval starts on the new branch.
+          switch_restarts_here = advanced ? 0 : switch_restarts_here + 1;
+          if (switch_restarts_here > kMaxSwitchRestarts) {
+            throw RunError({}, fmt::format("at t = {}: a function with a kink or a jump (abs, "
+                                           "min, max, sign, floor, a comparison or ?:) switches "
+                                           "back and forth without time advancing (a sliding "
+                                           "mode); not supported yet",
+                                           t));
+          }
+          if (advanced) {
+            // No instant since the last one: the watchers' judgment of it is not this time's
+            // (an `every` that fired at t+ and was reset below its guard fires again at the
+            // switch where the guard jumps back).
+            after_switch_restart = true;
+            for (auto& w : watchers) {
+              w.fired_now = false;
+              w.at_instant = w.kind == Watcher::kEvery && w.last;
+            }
+          }
         }
         // Unless the interval also reached its stop (a wait, or the end of the run, at
         // the very time of the switch): then that is due now, like any stop.

@@ -175,6 +175,10 @@ constexpr size_t kMaxNotes = 8;
 constexpr long kMaxCallsPerInstant = 100000;
 // Restarts at a discontinuity without time advancing before the run stops (a sliding mode).
 constexpr int kMaxSwitchRestarts = 50;
+// Restarts of one interval's start for values its consistent start moved (interval_phase):
+// one per link of a chain of switches through algebraic variables; past this many the
+// values do not settle.
+constexpr int kMaxConsistencyRestarts = 1000;
 // Rounds to settle the plain bools, and the watchers, at the start of an interval.
 constexpr int kMaxSettleRounds = 20;
 // Rounds of the real equations and the bool tells at one instant (solve_instant): each
@@ -502,6 +506,14 @@ struct Engine::Impl {
   // without time advancing (a sliding mode).
   bool switched = false;
   int switch_restarts_here = 0;
+  // The interval started again at once because its start's consistent values moved an
+  // algebraic value (interval_phase): not a switch, counted on their own (a chain of
+  // switches through algebraic variables takes a restart per link).
+  bool consistency_restart = false;
+  int consistency_restarts_here = 0;
+  // The interval is a restart at a switch after time advanced (no instant since the last
+  // one integrated): a watcher guard that turns true on its right limit is an event.
+  bool after_switch_restart = false;
   // The mode of the last interval that ended normally (only compared, never dereferenced:
   // a mode built later at the same address is not `resumable`).
   const Mode* last_interval_mode = nullptr;

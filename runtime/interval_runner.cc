@@ -386,6 +386,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
         v.deriv = rates_before[i];
     }
   };
+  bool watching_edge = false;
   for (int round = 0;; ++round) {
     if (round > kMaxSettleRounds)
       throw RunError({}, fmt::format("at t = {}: the watchers do not settle at the start of "
@@ -396,6 +397,13 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     for (auto& w : watchers) {
       if (w.kind != Watcher::kWatching || w.done || !alive(w.scope)) continue;
       if (guard_right(*w.cond, *w.env)) {
+        // At a restart at a switch (no instant since time advanced) a guard that turns true
+        // is an event, as a root's: the instant at t+ aborts the body, and a `when` in it
+        // on the same guard fires there (aborted on the right limit, the `when` was lost).
+        if (after_switch_restart && !w.at_instant) {
+          watching_edge = true;
+          continue;
+        }
         w.target->aborted = true;
         w.done = true;
         aborted = true;
@@ -407,7 +415,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });
     stop = timers.empty() ? opt.t_end : std::min(opt.t_end, timers.begin()->first);
   }
-  bool edge = discrete_bool_edge;
+  bool edge = discrete_bool_edge || watching_edge;
   for (auto& w : watchers) {
     if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
     bool right = guard_right(*w.cond, *w.env);
@@ -558,6 +566,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           if (std::abs(now - before[k]) >
               opt.rtol * std::max(std::abs(now), std::abs(before[k])) + opt.atol) {
             switched = true;
+            consistency_restart = true;
             return {};
           }
         }
