@@ -982,9 +982,13 @@ struct Engine::Impl {
   void collect_settled(ModeParts& parts);
   // The atoms of the live watchers' conditions, root functions of the interval's mode.
   void add_watcher_atoms(ModeParts& parts);
-  bool root_located = false;        // the current instant's time came from a root (EvalContext)
-  bool discrete_bool_edge = false;  // collect_settled: a discrete bool told anew on the right limit
-  bool edge_after = false;          // interval_phase stopped for an edge right after the instant
+  bool root_located = false;  // the current instant's time came from a root (EvalContext)
+  // collect_settled: the discrete bools told anew on the right limit (an edge at t+).
+  std::vector<std::string> discrete_bool_edges;
+  // What the edge instant at t+ is for besides the pending watchers (interval_phase): those
+  // bools, and the `watching` guards that turned true at a restart at a switch.
+  std::vector<std::string> edge_causes;
+  bool edge_after = false;  // interval_phase stopped for an edge right after the instant
 
   // A continuous variable whose derivative no equation of the interval mentions is held
   // (its motion was stopped, e.g. by watching): its rate on the right limit is 0, which is

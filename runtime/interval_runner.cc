@@ -96,11 +96,11 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
       // instant, true here) changes at an instant at t+ (an edge, interval_phase), else
       // it kept the instant's value for ever (the comparison's root function starts at
       // zero and never crosses).
-      discrete_bool_edge = false;
+      discrete_bool_edges.clear();
       for (size_t i = 0; i < nvars(); ++i) {
         const Variable& v = model.vars[i];
         if (v.type == lang::TypeKind::kBool && v.discrete && next[i] >= 0 && next[i] != v.value)
-          discrete_bool_edge = true;
+          discrete_bool_edges.push_back(v.path);
       }
       return;
     }
@@ -386,12 +386,12 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
         v.deriv = rates_before[i];
     }
   };
-  bool watching_edge = false;
   for (int round = 0;; ++round) {
     if (round > kMaxSettleRounds)
       throw RunError({}, fmt::format("at t = {}: the watchers do not settle at the start of "
                                      "the interval",
                                      t));
+    edge_causes.clear();
     collect_settled(parts);
     bool aborted = false;
     for (auto& w : watchers) {
@@ -401,7 +401,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
         // is an event, as a root's: the instant at t+ aborts the body, and a `when` in it
         // on the same guard fires there (aborted on the right limit, the `when` was lost).
         if (after_switch_restart && !w.at_instant) {
-          watching_edge = true;
+          edge_causes.push_back(where(w.cond->range));
           continue;
         }
         w.target->aborted = true;
@@ -415,7 +415,8 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     std::erase_if(timers, [](const auto& kv) { return !alive(kv.second.scope); });
     stop = timers.empty() ? opt.t_end : std::min(opt.t_end, timers.begin()->first);
   }
-  bool edge = discrete_bool_edge || watching_edge;
+  edge_causes.insert(edge_causes.end(), discrete_bool_edges.begin(), discrete_bool_edges.end());
+  bool edge = !edge_causes.empty();
   for (auto& w : watchers) {
     if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
     bool right = guard_right(*w.cond, *w.env);

@@ -1090,6 +1090,8 @@ void Engine::Impl::edge_instant() {
   for (const auto& w : watchers) {
     if (w.pending) cause += " " + where(w.cond->range);
   }
+  for (const auto& c : edge_causes) cause += " " + c;
+  edge_causes.clear();
   point_phase({}, cause);  // zero_atoms: the right limit's (interval_phase)
 }
 
