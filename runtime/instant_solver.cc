@@ -649,14 +649,17 @@ void Engine::Impl::solve_reals() {
                 eqs_of[sl].push_back(static_cast<int>(e));
             }
             std::vector<int> match(od.size(), -1);  // position in od -> the slot it solves
-            std::vector<char> seen;
+            // The search a position was last visited in (a stamp, not a flag cleared for
+            // every search: that was O(candidates x equations)).
+            std::vector<int> seen(od.size(), 0);
+            int search = 0;
             std::function<bool(int)> augment = [&](int sl) {
               auto it = eqs_of.find(sl);
               if (it == eqs_of.end()) return false;
               for (int e : it->second) {
                 auto ue = static_cast<size_t>(e);
-                if (seen[ue]) continue;
-                seen[ue] = 1;
+                if (seen[ue] == search) continue;
+                seen[ue] = search;
                 if (match[ue] < 0 || augment(match[ue])) {
                   match[ue] = sl;
                   return true;
@@ -665,13 +668,13 @@ void Engine::Impl::solve_reals() {
               return false;
             };
             for (int j : sr.overdetermined_variables) {
-              seen.assign(od.size(), 0);
+              ++search;
               augment(unk[static_cast<size_t>(j)]);
             }
             size_t freed = 0;
             for (int v : order) {
               if (freed == surplus) break;
-              seen.assign(od.size(), 0);
+              ++search;
               if (augment(v)) {
                 unknown.insert(v);
                 ++freed;
