@@ -250,7 +250,7 @@ void Engine::Impl::tell(const Job& job) {
         e.a->resolution.kind == lang::Resolution::kError) {
       prints.push_back(job);
     } else {
-      calls.push_back({&e, job.env, job.scope});
+      calls.push_back({&e, job.env, job.scope, job.node});
     }
     return;
   }

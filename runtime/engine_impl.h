@@ -161,7 +161,10 @@ struct Call {
   const Expr* expr;
   EnvPtr env;
   ScopePtr scope;
+  const Node* node;  // the tell that made it (what it may tell: body_tells)
   bool done = false;
+  // Fired since the instant's last solve: what its body told is not in the values yet.
+  bool unsolved = false;
 };
 
 inline std::string where(const lang::SourceRange& r) {

@@ -61,6 +61,12 @@ Engine::Impl::PendingTells Engine::Impl::pending_tells(bool ready_only, const En
         w.pending || (eval_bool(*w.cond, *w.env, c) && (w.kind == Watcher::kWhen || !w.last));
     push({w.body, w.env, w.cond, ready});
   }
+  // A method call still to fire runs at this instant (`o.setk(2)` beside `wait o.k do`),
+  // and so does one fired since the last solve (its body's tells are not solved yet).
+  for (const auto& call : calls) {
+    if (call.done && !call.unsolved) continue;
+    push({call.node, call.env, nullptr, true});
+  }
   PendingTells p;
   p.by_component.resize(solved_unknowns.size());
   std::set<int> told;
@@ -370,6 +376,7 @@ struct Engine::Impl::Reach {
       }
       Mark before = mark();
       impl.calls[k].done = true;
+      impl.calls[k].unsolved = true;
       Call copy = impl.calls[k];
       impl.fire_call(copy);
       join_added(before, *copy.expr, *copy.env);  // its own calls come after, in this loop
@@ -447,13 +454,18 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
       throw RunError({}, fmt::format("at t = {}: the instant does not reach a fixed point", t));
     if (guard == 0) root_values_to_refresh = true;
     solve_instant();
+    for (auto& call : calls) call.unsolved = false;
     wake_changed();  // (a sleeper's asks join the others, judged below)
     // The waits whose delays are settled (nothing still pending can tell what they read)
     // start on the solved values; a body that runs now is solved before guards are judged.
     bool progress = start_pending_waits(true);
+    const bool wait_ran = progress;
     // A method's arguments are the instant's values: a call whose argument reads what a
-    // body still pending could tell waits for it, as a guard does (`m(k)` beside `if go
-    // then k = 2` was given the old k), until the fixed point (below).
+    // body still pending could tell (another call's included) waits for it, as a guard
+    // does (`m(k)` beside `if go then k = 2` or `setk(2)` was given the old k), until the
+    // fixed point (below). After a wait's body ran or a call fired, the values are not
+    // solved: a call whose arguments read variables waits for the re-solve when a call
+    // fired since could tell them, and after a wait's body ran, always.
     std::optional<PendingTells> call_pending;
     for (size_t i = 0; i < calls.size(); ++i) {
       if (calls[i].done) continue;
@@ -461,14 +473,19 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
       for (const auto& arg : calls[i].expr->args) {
         const auto& [known, vars] = reads_of(*arg.value, calls[i].env);
         if (known && vars.empty()) continue;
+        if (wait_ran) {
+          settled_args = false;
+          break;
+        }
         if (!call_pending) call_pending = pending_tells(false);
-        if (!settled(*arg.value, calls[i].env, {}, *call_pending)) {
+        if (!settled(*arg.value, calls[i].env, {calls[i].node}, *call_pending)) {
           settled_args = false;
           break;
         }
       }
       if (!settled_args) continue;
       calls[i].done = true;
+      calls[i].unsolved = true;  // (call_pending counts it still: what it may tell)
       Call copy = calls[i];
       fire_call(copy);
       progress = true;
@@ -660,6 +677,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     for (size_t i = 0; i < calls.size() && !progress; ++i) {
       if (calls[i].done) continue;
       calls[i].done = true;
+      calls[i].unsolved = true;
       Call copy = calls[i];
       fire_call(copy);
       progress = true;
