@@ -362,15 +362,21 @@ struct Engine::Impl::Reach {
             impl.calls.size()};
   }
   // After a firing: `guard` (read in env) and what the expansion since `m` added. The calls
-  // it made fire now when they read nothing a firing of this pass reached (their arguments
-  // are values taken when they fire: constants, or variables the pass leaves alone), so
-  // that what they add is known too; otherwise the batch stops (the next pass fires them
-  // after a re-solve, as always).
+  // it made fire now when their arguments read no variable (constants), so that what they
+  // add is known too; otherwise the batch stops (the next pass fires them after a
+  // re-solve, once no body still pending could tell what their arguments read: a body
+  // later in this batch, a pending watcher or default could, and m(k) beside `when ... do
+  // k = 3` was given the old k).
   void fired(const Mark& m, const Expr& guard, const Env& env) {
     join_added(m, guard, env);
     for (size_t k = m.calls; k < impl.calls.size() && ok; ++k) {
       if (impl.calls[k].done) continue;
-      if (!untouched(*impl.calls[k].expr, *impl.calls[k].env)) {
+      bool constant_args = true;
+      for (const auto& arg : impl.calls[k].expr->args) {
+        const auto& [known, vars] = impl.reads_of(*arg.value, impl.calls[k].env);
+        constant_args = constant_args && known && vars.empty();
+      }
+      if (!constant_args || !untouched(*impl.calls[k].expr, *impl.calls[k].env)) {
         ok = false;
         break;
       }
