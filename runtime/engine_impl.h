@@ -544,6 +544,12 @@ struct Engine::Impl {
   std::function<double(const Expr&, const Env&)> slope_fn = [this](const Expr& e, const Env& en) {
     return slope(e, en);
   };
+  // On a right limit: from the steps' right limits (right_slope).
+  std::function<double(const Expr&, const Env&)> right_slope_fn =
+      [this](const Expr& e, const Env& en) { return right_slope(e, en); };
+  // The same for the argument of a step (floor, ceil, sign) on the right limit.
+  std::function<double(const Expr&, const Env&)> value_slope_fn =
+      [this](const Expr& e, const Env& en) { return value_slope(e, en); };
   // At an instant a comparison is judged on the values there: a root's own atom by the
   // direction of its crossing while unchanged (zero_atoms), any other comparison on its
   // boundary as exactly on it (so `>=` holds and `>` does not); right limits are judged
@@ -922,6 +928,9 @@ struct Engine::Impl {
   };
 
   double slope(const Expr& cmp, const Env& env);
+  double right_slope(const Expr& cmp, const Env& env);
+  // d/dt of a value along the current trajectory (slope's extrapolation, of one expression).
+  double value_slope(const Expr& e, const Env& env);
 
   bool guard_right(const Expr& g, const Env& env);
 

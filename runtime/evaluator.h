@@ -123,6 +123,10 @@ struct EvalContext {
   /// near_boundary_at_instant allows for. At a wait's exact time they do not, and a
   /// comparison such as `abs(s - 0.5) < 1e-12` is judged on its values.
   bool root_located = true;
+  /// On a right limit (with right_slope): a step (floor, ceil, sign) whose argument is on
+  /// a step's boundary (on_boundary, with the argument's d/dt this returns) takes the
+  /// value of the side the argument moves into, as the interval's frozen switch does.
+  const std::function<double(const lang::Expr&, const Env&)>* right_value_slope = nullptr;
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);

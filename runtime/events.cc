@@ -61,24 +61,53 @@ void Engine::Impl::check_accumulation(const std::map<Atom, int>& fired) {
   }
 }
 
-double Engine::Impl::slope(const Expr& cmp, const Env& env) {
-  // dg/dt for g = a - b along the current trajectory, by a forward extrapolation.
-  EvalContext c{model, &natives, t, false, nullptr, nullptr};
-  double g0 = eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
+namespace {
+// dg/dt along the current trajectory, by a forward extrapolation of every variable.
+double extrapolated_slope(Model& model, double t,
+                          const std::function<double(EvalContext&)>& g) {
+  EvalContext c{model, nullptr, t, false, nullptr, nullptr};
+  double g0 = g(c);
   double h = 1e-7 * (1.0 + std::abs(t));
-  std::vector<double> saved(nvars());
-  for (size_t i = 0; i < nvars(); ++i) {
+  std::vector<double> saved(model.vars.size());
+  for (size_t i = 0; i < model.vars.size(); ++i) {
     saved[i] = model.vars[i].value;
     model.vars[i].value += h * model.vars[i].deriv;
   }
-  EvalContext c2{model, &natives, t + h, false, nullptr, nullptr};
-  double g1 = eval(*cmp.a, env, c2) - eval(*cmp.b, env, c2);
-  for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
+  EvalContext c2{model, nullptr, t + h, false, nullptr, nullptr};
+  double g1 = g(c2);
+  for (size_t i = 0; i < model.vars.size(); ++i) model.vars[i].value = saved[i];
   return (g1 - g0) / h;
+}
+}  // namespace
+
+double Engine::Impl::slope(const Expr& cmp, const Env& env) {
+  // dg/dt for g = a - b.
+  return extrapolated_slope(model, t, [&](EvalContext& c) {
+    c.natives = &natives;
+    return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
+  });
+}
+
+double Engine::Impl::right_slope(const Expr& cmp, const Env& env) {
+  // As slope, from g's right limit: a step that jumps here (floor(x) - 1 at x = 1) is
+  // taken after its jump, so the slope is the new branch's, not the jump over h.
+  return extrapolated_slope(model, t, [&](EvalContext& c) {
+    c.natives = &natives;
+    if (c.t == t) c.right_value_slope = &value_slope_fn;
+    return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
+  });
+}
+
+double Engine::Impl::value_slope(const Expr& e, const Env& env) {
+  return extrapolated_slope(model, t, [&](EvalContext& c) {
+    c.natives = &natives;
+    return eval(e, env, c);
+  });
 }
 
 bool Engine::Impl::guard_right(const Expr& g, const Env& env) {
-  EvalContext c{model, &natives, t, false, &right_roots, &slope_fn, true};
+  EvalContext c{model, &natives, t, false, &right_roots, &right_slope_fn, true};
+  c.right_value_slope = &value_slope_fn;
   return eval_bool(g, env, c);
 }
 
