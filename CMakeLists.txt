@@ -18,6 +18,13 @@ option(HCC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(HCC_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(HCC_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(HCC_BUILD_TESTS "Build the tests" ON)
+# The allocator the hcc executable links (docs/dependencies.md): jemalloc, or the C
+# library's. The sanitizer build always keeps the C library's (ASan replaces malloc).
+set(HCC_ALLOCATOR "jemalloc" CACHE STRING "Allocator of the hcc executable: jemalloc or system")
+set_property(CACHE HCC_ALLOCATOR PROPERTY STRINGS jemalloc system)
+if(NOT HCC_ALLOCATOR MATCHES "^(jemalloc|system)$")
+  message(FATAL_ERROR "HCC_ALLOCATOR must be jemalloc or system, not '${HCC_ALLOCATOR}'")
+endif()
 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)

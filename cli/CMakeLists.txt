@@ -12,5 +12,11 @@ hcc_warnings(hcc_cli)
 
 add_executable(hcc main.cc)
 target_link_libraries(hcc PRIVATE hcc_cli)
+# jemalloc for the engine's many small containers: a rover's run spent ~40% of its
+# instructions in glibc's malloc and free (docs/dependencies.md, docs/performance.md).
+if(HCC_ALLOCATOR STREQUAL "jemalloc" AND NOT HCC_SANITIZE)
+  pkg_check_modules(JEMALLOC REQUIRED IMPORTED_TARGET jemalloc)
+  target_link_libraries(hcc PRIVATE PkgConfig::JEMALLOC)
+endif()
 target_compile_definitions(hcc PRIVATE HCC_VERSION="${PROJECT_VERSION}")
 hcc_warnings(hcc)
