@@ -182,13 +182,11 @@ using lang::Resolution;
 // (the plain value) when u is not on a boundary or does not move.
 std::optional<double> step_right_limit(lang::BuiltinFn fn, double u, const Expr& arg,
                                        const Env& env, EvalContext& ctx) {
-  if (fn != lang::BuiltinFn::kFloor && fn != lang::BuiltinFn::kCeil &&
-      fn != lang::BuiltinFn::kSign)
+  if (fn != lang::BuiltinFn::kFloor && fn != lang::BuiltinFn::kCeil && fn != lang::BuiltinFn::kSign)
     return std::nullopt;
   if (!std::isfinite(u)) return std::nullopt;
   const double k = fn == lang::BuiltinFn::kSign ? 0.0 : std::nearbyint(u);
-  if (std::abs(u - k) > kBoundaryTolerance * (1.0 + std::abs(u) + std::abs(k)))
-    return std::nullopt;
+  if (std::abs(u - k) > kBoundaryTolerance * (1.0 + std::abs(u) + std::abs(k))) return std::nullopt;
   const double sl = (*ctx.right_value_slope)(arg, env);
   if (sl == 0.0 || !on_boundary(u, k, sl, ctx.t)) return std::nullopt;
   switch (fn) {

@@ -63,8 +63,7 @@ void Engine::Impl::check_accumulation(const std::map<Atom, int>& fired) {
 
 namespace {
 // dg/dt along the current trajectory, by a forward extrapolation of every variable.
-double extrapolated_slope(Model& model, double t,
-                          const std::function<double(EvalContext&)>& g) {
+double extrapolated_slope(Model& model, double t, const std::function<double(EvalContext&)>& g) {
   EvalContext c{model, nullptr, t, false, nullptr, nullptr};
   double g0 = g(c);
   double h = 1e-7 * (1.0 + std::abs(t));
