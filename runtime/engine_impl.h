@@ -547,9 +547,9 @@ struct Engine::Impl {
   // On a right limit: from the steps' right limits (right_slope).
   std::function<double(const Expr&, const Env&)> right_slope_fn =
       [this](const Expr& e, const Env& en) { return right_slope(e, en); };
-  // The same for the argument of a step (floor, ceil, sign) on the right limit.
-  std::function<double(const Expr&, const Env&)> value_slope_fn =
-      [this](const Expr& e, const Env& en) { return value_slope(e, en); };
+  // The argument of a step (floor, ceil, sign) a slope_step later, on the right limit.
+  std::function<double(const Expr&, const Env&)> value_after_fn =
+      [this](const Expr& e, const Env& en) { return value_after(e, en); };
   // At an instant a comparison is judged on the values there: a root's own atom by the
   // direction of its crossing while unchanged (zero_atoms), any other comparison on its
   // boundary as exactly on it (so `>=` holds and `>` does not); right limits are judged
@@ -929,8 +929,8 @@ struct Engine::Impl {
 
   double slope(const Expr& cmp, const Env& env);
   double right_slope(const Expr& cmp, const Env& env);
-  // d/dt of a value along the current trajectory (slope's extrapolation, of one expression).
-  double value_slope(const Expr& e, const Env& env);
+  // A value a slope_step later along the current trajectory (slope's extrapolation).
+  double value_after(const Expr& e, const Env& env);
 
   bool guard_right(const Expr& g, const Env& env);
 

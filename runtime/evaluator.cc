@@ -177,9 +177,10 @@ solver::ExprId lower_builtin(const lang::BuiltinFunction& bf,
 using lang::Resolution;
 
 // On a right limit, a step whose argument u is on one of its boundaries (a whole number
-// for floor and ceil, 0 for sign; on_boundary with du/dt) takes the value on the side u
-// moves into: floor(x) with x = 1 - 2e-16 rising is 1 there, sign(x - 1) is 1. Nothing
-// (the plain value) when u is not on a boundary or does not move.
+// for floor and ceil, 0 for sign; on_boundary with u's rate) takes its value at u a
+// slope_step later (right_value_after): the side u moves into. floor(x) with x = 1 - 2e-16
+// rising is 1 there, sign(x - 1) is 1, ceil(min(x, 1)) stays 1. Nothing (the plain value)
+// when u is not on a boundary.
 std::optional<double> step_right_limit(lang::BuiltinFn fn, double u, const Expr& arg,
                                        const Env& env, EvalContext& ctx) {
   if (fn != lang::BuiltinFn::kFloor && fn != lang::BuiltinFn::kCeil && fn != lang::BuiltinFn::kSign)
@@ -187,16 +188,13 @@ std::optional<double> step_right_limit(lang::BuiltinFn fn, double u, const Expr&
   if (!std::isfinite(u)) return std::nullopt;
   const double k = fn == lang::BuiltinFn::kSign ? 0.0 : std::nearbyint(u);
   if (std::abs(u - k) > kBoundaryTolerance * (1.0 + std::abs(u) + std::abs(k))) return std::nullopt;
-  const double sl = (*ctx.right_value_slope)(arg, env);
-  if (sl == 0.0 || !on_boundary(u, k, sl, ctx.t)) return std::nullopt;
-  switch (fn) {
-    case lang::BuiltinFn::kFloor:
-      return sl > 0 ? k : k - 1.0;
-    case lang::BuiltinFn::kCeil:
-      return sl > 0 ? k + 1.0 : k;
-    default:
-      return sl > 0 ? 1.0 : -1.0;
-  }
+  const double after = (*ctx.right_value_after)(arg, env);
+  if (!std::isfinite(after) || !on_boundary(u, k, (after - u) / slope_step(ctx.t), ctx.t))
+    return std::nullopt;
+  const auto op = fn == lang::BuiltinFn::kFloor  ? solver::Op::kFloor
+                  : fn == lang::BuiltinFn::kCeil ? solver::Op::kCeil
+                                                 : solver::Op::kSign;
+  return solver::apply_unary(op, after);
 }
 
 // A name the checker did not resolve reaches the runtime only through a defect.
@@ -731,7 +729,7 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
         std::vector<double> args;
         const auto arg_exprs = builtin_arguments(*rc.builtin, e);
         for (const Expr* a : arg_exprs) args.push_back(eval(*a, env, ctx));
-        if (ctx.right_value_slope != nullptr && args.size() == 1) {
+        if (ctx.right_value_after != nullptr && args.size() == 1) {
           if (auto v = step_right_limit(rc.builtin->fn, args[0], *arg_exprs[0], env, ctx))
             return *v;
         }

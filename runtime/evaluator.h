@@ -59,6 +59,11 @@ constexpr double kRoundingTolerance = 1e-14;
 constexpr double kHeldTolerance = 1e-13;
 constexpr double kCatchUpTime = 1e-9;
 constexpr double kBoundaryTolerance = 1e-9;
+/// The step of the forward extrapolation that gives a value's rate at an instant (slopes of
+/// guards, the side a step's argument moves into), relative to 1 + |t|: far above the
+/// rounding of the states, far below any interval between switches.
+constexpr double kSlopeStepTime = 1e-7;
+inline double slope_step(double t) { return kSlopeStepTime * (1.0 + (t < 0 ? -t : t)); }
 /// The rule above, for g = a - b at time t with dg/dt = slope.
 bool on_boundary(double a, double b, double slope, double t);
 /// At an instant, the error a located root leaves is what counts, not how soon g would
@@ -124,9 +129,11 @@ struct EvalContext {
   /// comparison such as `abs(s - 0.5) < 1e-12` is judged on its values.
   bool root_located = true;
   /// On a right limit (with right_slope): a step (floor, ceil, sign) whose argument is on
-  /// a step's boundary (on_boundary, with the argument's d/dt this returns) takes the
-  /// value of the side the argument moves into, as the interval's frozen switch does.
-  const std::function<double(const lang::Expr&, const Env&)>* right_value_slope = nullptr;
+  /// a step's boundary (on_boundary) takes its value at the argument's value this returns,
+  /// a slope_step later along the trajectory: the side the argument moves into, as the
+  /// interval's frozen switch takes (a kink or step in the argument itself is then seen
+  /// after it, not as a jump over the step).
+  const std::function<double(const lang::Expr&, const Env&)>* right_value_after = nullptr;
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);

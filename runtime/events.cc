@@ -62,11 +62,13 @@ void Engine::Impl::check_accumulation(const std::map<Atom, int>& fired) {
 }
 
 namespace {
-// dg/dt along the current trajectory, by a forward extrapolation of every variable.
-double extrapolated_slope(Model& model, double t, const std::function<double(EvalContext&)>& g) {
+// g a slope_step later along the current trajectory (every variable extrapolated by its
+// rate), and its value now: g1, g0.
+std::pair<double, double> extrapolated(Model& model, double t,
+                                       const std::function<double(EvalContext&)>& g) {
   EvalContext c{model, nullptr, t, false, nullptr, nullptr};
   double g0 = g(c);
-  double h = 1e-7 * (1.0 + std::abs(t));
+  double h = slope_step(t);
   std::vector<double> saved(model.vars.size());
   for (size_t i = 0; i < model.vars.size(); ++i) {
     saved[i] = model.vars[i].value;
@@ -75,38 +77,42 @@ double extrapolated_slope(Model& model, double t, const std::function<double(Eva
   EvalContext c2{model, nullptr, t + h, false, nullptr, nullptr};
   double g1 = g(c2);
   for (size_t i = 0; i < model.vars.size(); ++i) model.vars[i].value = saved[i];
-  return (g1 - g0) / h;
+  return {g1, g0};
 }
 }  // namespace
 
 double Engine::Impl::slope(const Expr& cmp, const Env& env) {
-  // dg/dt for g = a - b.
-  return extrapolated_slope(model, t, [&](EvalContext& c) {
+  // dg/dt for g = a - b, by the forward extrapolation.
+  auto [g1, g0] = extrapolated(model, t, [&](EvalContext& c) {
     c.natives = &natives;
     return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
   });
+  return (g1 - g0) / slope_step(t);
 }
 
 double Engine::Impl::right_slope(const Expr& cmp, const Env& env) {
   // As slope, from g's right limit: a step that jumps here (floor(x) - 1 at x = 1) is
   // taken after its jump, so the slope is the new branch's, not the jump over h.
-  return extrapolated_slope(model, t, [&](EvalContext& c) {
+  auto [g1, g0] = extrapolated(model, t, [&](EvalContext& c) {
     c.natives = &natives;
-    if (c.t == t) c.right_value_slope = &value_slope_fn;
+    if (c.t == t) c.right_value_after = &value_after_fn;
     return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
   });
+  return (g1 - g0) / slope_step(t);
 }
 
-double Engine::Impl::value_slope(const Expr& e, const Env& env) {
-  return extrapolated_slope(model, t, [&](EvalContext& c) {
-    c.natives = &natives;
-    return eval(e, env, c);
-  });
+double Engine::Impl::value_after(const Expr& e, const Env& env) {
+  return extrapolated(model, t,
+                      [&](EvalContext& c) {
+                        c.natives = &natives;
+                        return c.t == t ? 0.0 : eval(e, env, c);
+                      })
+      .first;
 }
 
 bool Engine::Impl::guard_right(const Expr& g, const Env& env) {
   EvalContext c{model, &natives, t, false, &right_roots, &right_slope_fn, true};
-  c.right_value_slope = &value_slope_fn;
+  c.right_value_after = &value_after_fn;
   return eval_bool(g, env, c);
 }
 
