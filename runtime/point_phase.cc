@@ -679,14 +679,20 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     // At the fixed point the waits still pending start (a cycle: their delays read what
     // they may tell); a delay of 0 runs its body now, and the fixed point is sought again.
     if (!progress && start_pending_waits(false)) progress = true;
-    // So do the calls still waiting (their arguments read what they may tell: a cycle).
-    for (size_t i = 0; i < calls.size() && !progress; ++i) {
-      if (calls[i].done) continue;
-      calls[i].done = true;
-      calls[i].unsolved = true;
-      Call copy = calls[i];
-      fire_call(copy);
-      progress = true;
+    // So do the calls still waiting (their arguments read what they may tell: a cycle),
+    // all of them together on the values before any of them (`a.set(b.k), b.set(a.k)`
+    // swaps): firing the first in the agents' order and making the others wait for it
+    // made the result depend on that order.
+    if (!progress) {
+      std::vector<Call> waiting;
+      for (auto& call : calls) {
+        if (call.done) continue;
+        call.done = true;
+        call.unsolved = true;
+        waiting.push_back(call);
+      }
+      for (auto& call : waiting) fire_call(call);
+      progress = !waiting.empty();
     }
     if (!progress) break;
   }
@@ -747,7 +753,7 @@ bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& 
         if (r.kind == Ref::kVarArray && r.binding)
           vars_out.insert(r.binding->vars.begin(), r.binding->vars.end());
         if (r.kind == Ref::kVar || r.kind == Ref::kVarArray || r.kind == Ref::kConst ||
-            r.kind == Ref::kTime || r.kind == Ref::kObject)
+            r.kind == Ref::kTime || r.kind == Ref::kObject || r.kind == Ref::kObjArray)
           return e.kind == ExprKind::kName || mentioned_vars(*e.a, env, vars_out);
       } catch (const RunError&) {
       }
@@ -759,6 +765,12 @@ bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& 
         if (base.kind == Ref::kVarArray && base.binding) {
           vars_out.insert(base.binding->vars.begin(), base.binding->vars.end());
           return mentioned_vars(*e.b, env, vars_out);
+        }
+        // An element of an array of objects reads what its index reads (`o[i].k`: the
+        // member is read above), and what the array itself is made from.
+        if (base.kind == Ref::kObjArray) {
+          bool known = mentioned_vars(*e.b, env, vars_out);
+          return mentioned_vars(*e.a, env, vars_out) && known;
         }
       } catch (const RunError&) {
       }
