@@ -550,6 +550,7 @@ struct Engine::Impl {
   // The argument of a step (floor, ceil, sign) a slope_step later, on the right limit.
   std::function<double(const Expr&, const Env&)> value_after_fn =
       [this](const Expr& e, const Env& en) { return value_after(e, en); };
+  std::vector<std::pair<const Env*, const Env*>> right_after_envs;  // EvalContext::after_envs
   // At an instant a comparison is judged on the values there: a root's own atom by the
   // direction of its crossing while unchanged (zero_atoms), any other comparison on its
   // boundary as exactly on it (so `>=` holds and `>` does not); right limits are judged

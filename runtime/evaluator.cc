@@ -767,6 +767,20 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
             bound[i] ? eval(*bound[i], env, ctx) : eval(*fn.params[i].default_value, fenv, ctx);
         fenv.locals[i] = Binding::constant(v);
       }
+      if (ctx.right_value_after == nullptr || ctx.after_envs == nullptr)
+        return eval(*fn.expr, fenv, ctx);
+      // On a right limit: the same Env with each argument a slope step later (a default
+      // keeps its value), for the steps in the body (step_right_limit).
+      Env after = fenv;
+      for (size_t i = 0; i < fn.params.size(); ++i) {
+        if (bound[i] && fenv.locals[i].kind == Binding::kConst)
+          after.locals[i] = Binding::constant((*ctx.right_value_after)(*bound[i], env));
+      }
+      ctx.after_envs->push_back({&fenv, &after});
+      struct Pop {
+        std::vector<std::pair<const Env*, const Env*>>* v;
+        ~Pop() { v->pop_back(); }
+      } pop{ctx.after_envs};
       return eval(*fn.expr, fenv, ctx);
     }
   }

@@ -134,6 +134,10 @@ struct EvalContext {
   /// interval's frozen switch takes (a kink or step in the argument itself is then seen
   /// after it, not as a jump over the step).
   const std::function<double(const lang::Expr&, const Env&)>* right_value_after = nullptr;
+  /// With right_value_after: the Env of each user function being evaluated, beside the
+  /// same Env with its parameters' arguments taken a slope step later, so that a step in
+  /// the function's body (`function fl(a) = floor(a)`) sees its argument move.
+  std::vector<std::pair<const Env*, const Env*>>* after_envs = nullptr;
 };
 
 Ref resolve(const lang::Expr& e, const Env& env, EvalContext& ctx);

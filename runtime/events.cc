@@ -95,24 +95,36 @@ double Engine::Impl::right_slope(const Expr& cmp, const Env& env) {
   // taken after its jump, so the slope is the new branch's, not the jump over h.
   auto [g1, g0] = extrapolated(model, t, [&](EvalContext& c) {
     c.natives = &natives;
-    if (c.t == t) c.right_value_after = &value_after_fn;
+    if (c.t == t) {
+      c.right_value_after = &value_after_fn;
+      c.after_envs = &right_after_envs;
+    }
     return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
   });
   return (g1 - g0) / slope_step(t);
 }
 
 double Engine::Impl::value_after(const Expr& e, const Env& env) {
-  return extrapolated(model, t,
-                      [&](EvalContext& c) {
-                        c.natives = &natives;
-                        return c.t == t ? 0.0 : eval(e, env, c);
-                      })
-      .first;
+  // In a user function's body, its parameters a slope step later too (after_envs).
+  const Env* at = &env;
+  for (auto it = right_after_envs.rbegin(); it != right_after_envs.rend(); ++it) {
+    if (it->first == &env) {
+      at = it->second;
+      break;
+    }
+  }
+  auto [after, now] = extrapolated(model, t, [&](EvalContext& c) {
+    c.natives = &natives;
+    return c.t == t ? 0.0 : eval(e, *at, c);
+  });
+  (void)now;
+  return after;
 }
 
 bool Engine::Impl::guard_right(const Expr& g, const Env& env) {
   EvalContext c{model, &natives, t, false, &right_roots, &right_slope_fn, true};
   c.right_value_after = &value_after_fn;
+  c.after_envs = &right_after_envs;
   return eval_bool(g, env, c);
 }
 
