@@ -577,13 +577,6 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     for (; pass < 3 && !progress; ++pass) {
       bool settled_only = pass < 2;
       if (pass == 1) pending = pending_tells(true);
-      // A cycle with a call still waiting in it is broken at the call (below, at the fixed
-      // point), not at a guard that holds on a held value the call may change: `o.m(k), if
-      // o.r == 0 then k = 2` (m tells r) gives m the held k and leaves the ask unfired,
-      // where firing the ask first made r = 2 after it fired on r = 0.
-      if (pass == 2 &&
-          std::any_of(calls.begin(), calls.end(), [](const Call& call) { return !call.done; }))
-        break;
       if (pass == 2) {
         for (const auto& a : asks) {
           if (a.fired || a.default_fired || a.node->kind == NodeKind::kUnless) continue;
