@@ -191,10 +191,17 @@ std::optional<double> step_right_limit(lang::BuiltinFn fn, double u, const Expr&
   const double after = (*ctx.right_value_after)(arg, env);
   if (!std::isfinite(after) || !on_boundary(u, k, (after - u) / slope_step(ctx.t), ctx.t))
     return std::nullopt;
-  const auto op = fn == lang::BuiltinFn::kFloor  ? solver::Op::kFloor
-                  : fn == lang::BuiltinFn::kCeil ? solver::Op::kCeil
-                                                 : solver::Op::kSign;
-  return solver::apply_unary(op, after);
+  // Only the side is taken from the later value (a fast argument may pass several steps
+  // in a slope step): just above k, or just below it, or on it (a kink held it there).
+  const int side = after > k ? 1 : (after < k ? -1 : 0);
+  switch (fn) {
+    case lang::BuiltinFn::kFloor:
+      return side < 0 ? k - 1.0 : k;
+    case lang::BuiltinFn::kCeil:
+      return side > 0 ? k + 1.0 : k;
+    default:
+      return static_cast<double>(side);
+  }
 }
 
 // A name the checker did not resolve reaches the runtime only through a defect.
