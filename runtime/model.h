@@ -136,6 +136,10 @@ struct Env {
   /// was called from... (at most kMaxCallNotes). Sites, not environments: a method that
   /// calls itself again after a wait must not keep every earlier call alive.
   std::vector<lang::SourceRange> call_sites;
+  /// The locals are stand-ins, not values (the pending-tells analysis binds a forall's
+  /// index, a `new`'s declarators and a method's parameters to 0): an element picked by
+  /// one (`o[i]`) is not known.
+  bool placeholder_locals = false;
 };
 using EnvPtr = std::shared_ptr<const Env>;
 

@@ -766,11 +766,18 @@ bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& 
           vars_out.insert(base.binding->vars.begin(), base.binding->vars.end());
           return mentioned_vars(*e.b, env, vars_out);
         }
-        // An element of an array of objects reads what its index reads (`o[i].k`: the
-        // member is read above), and what the array itself is made from.
+        // An element of an array of objects picked by an index that reads no variable
+        // (`o[i].k` in a forall, `o[2].k`; the member is read above) is known, in a real
+        // environment: a variable index may pick another element later in the instant
+        // (the reads are cached for it), and an analysis' stand-in locals pick none.
         if (base.kind == Ref::kObjArray) {
-          bool known = mentioned_vars(*e.b, env, vars_out);
-          return mentioned_vars(*e.a, env, vars_out) && known;
+          for (const Env* p = &env; p != nullptr; p = p->parent.get()) {
+            if (p->placeholder_locals) return false;
+          }
+          std::set<int> index_vars;
+          bool known = mentioned_vars(*e.b, env, index_vars);
+          vars_out.insert(index_vars.begin(), index_vars.end());
+          return known && index_vars.empty() && mentioned_vars(*e.a, env, vars_out);
         }
       } catch (const RunError&) {
       }
@@ -793,6 +800,7 @@ bool Engine::Impl::mentioned_vars(const Expr& e, const Env& env, std::set<int>& 
           } else {
             Env fenv = function_env(f, model);
             for (auto& local : fenv.locals) local = Binding::constant(0.0);
+            fenv.placeholder_locals = true;
             ++function_reads_depth;
             try {
               known = mentioned_vars(*f.binding->node->expr, fenv, vars_out);
@@ -846,6 +854,7 @@ bool Engine::Impl::body_tells(const Node& n, const EnvPtr& env, std::set<int>& v
     e->self = env->self;
     e->parent = env;
     e->locals.assign(locals, Binding::constant(0.0));
+    e->placeholder_locals = true;
     return e;
   };
   switch (n.kind) {
@@ -878,6 +887,7 @@ bool Engine::Impl::body_tells(const Node& n, const EnvPtr& env, std::set<int>& v
       auto menv = std::make_shared<Env>();
       menv->self = m.object;
       menv->locals.assign(method.params.size(), Binding::constant(0.0));
+      menv->placeholder_locals = true;
       return body_tells(*method.block, menv, vars_out, depth + 1);
     }
     case NodeKind::kNew:
