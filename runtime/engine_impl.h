@@ -535,6 +535,9 @@ struct Engine::Impl {
   // Starts the pending waits (all, or those whose delays are settled); true when a body
   // ran at this instant.
   bool start_pending_waits(bool settled_only);
+  // Of the calls still waiting at the fixed point (positions in `calls`), those to fire
+  // together now: the cycles (and lone calls) that wait for no other waiting call.
+  std::vector<size_t> fire_first(const std::vector<size_t>& waiting);
   std::vector<Job> prints;
 
   Impl(Model& m, const NativeRegistry& n, EngineOptions o, Recorder& r, std::ostream& p);

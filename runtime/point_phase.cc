@@ -413,6 +413,57 @@ struct Engine::Impl::Reach {
   }
 };
 
+std::vector<size_t> Engine::Impl::fire_first(const std::vector<size_t>& waiting) {
+  // The graph of the waiting calls, k -> j when j may tell what k's arguments read (or
+  // either is not known); its components with no edge out (a cycle, or a call waiting on
+  // no other call) fire first.
+  const size_t n = waiting.size();
+  std::vector<std::vector<int>> succ(n);
+  std::map<int, std::vector<int>> tellers;
+  std::vector<int> unknown_tellers;
+  for (size_t j = 0; j < n; ++j) {
+    const Call& c = calls[waiting[j]];
+    const auto& [known, vars] = tells_of(c.node, c.env);
+    if (!known) unknown_tellers.push_back(static_cast<int>(j));
+    for (int v : vars) tellers[v].push_back(static_cast<int>(j));
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const Call& c = calls[waiting[k]];
+    bool known_reads = true;
+    std::vector<int> reads;
+    for (const auto& arg : c.expr->args) {
+      const auto& [known, vars] = reads_of(*arg.value, c.env);
+      known_reads = known_reads && known;
+      reads.insert(reads.end(), vars.begin(), vars.end());
+    }
+    auto& edges = succ[k];
+    if (!known_reads) {
+      for (size_t j = 0; j < n; ++j) edges.push_back(static_cast<int>(j));
+    } else {
+      for (int v : reads) {
+        if (auto it = tellers.find(v); it != tellers.end())
+          edges.insert(edges.end(), it->second.begin(), it->second.end());
+      }
+      edges.insert(edges.end(), unknown_tellers.begin(), unknown_tellers.end());
+    }
+    std::erase(edges, static_cast<int>(k));
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  }
+  const std::vector<int> comp = solver::strong_components(succ);
+  std::vector<bool> leaves(n, false);  // by component: an edge out of it
+  for (size_t k = 0; k < n; ++k) {
+    for (int j : succ[k]) {
+      if (comp[static_cast<size_t>(j)] != comp[k]) leaves[static_cast<size_t>(comp[k])] = true;
+    }
+  }
+  std::vector<size_t> first;
+  for (size_t k = 0; k < n; ++k) {
+    if (!leaves[static_cast<size_t>(comp[k])]) first.push_back(waiting[k]);
+  }
+  return first;
+}
+
 bool Engine::Impl::start_pending_waits(bool settled_only) {
   if (pending_waits.empty()) return false;
   std::optional<PendingTells> pending;
@@ -683,16 +734,23 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     // all of them together on the values before any of them (`a.set(b.k), b.set(a.k)`
     // swaps): firing the first in the agents' order and making the others wait for it
     // made the result depend on that order.
+    // Only the calls of a cycle fire so: one that waits for a call of another (`c.set(a.k)`
+    // beside the swap) waits for it, and is given the value it tells.
     if (!progress) {
-      std::vector<Call> waiting;
-      for (auto& call : calls) {
-        if (call.done) continue;
-        call.done = true;
-        call.unsolved = true;
-        waiting.push_back(call);
+      std::vector<size_t> waiting;
+      for (size_t i = 0; i < calls.size(); ++i) {
+        if (!calls[i].done) waiting.push_back(i);
       }
-      for (auto& call : waiting) fire_call(call);
-      progress = !waiting.empty();
+      for (size_t k : fire_first(waiting)) {
+        calls[k].done = true;
+        calls[k].unsolved = true;
+      }
+      std::vector<Call> firing;
+      for (size_t k : waiting) {
+        if (calls[k].done) firing.push_back(calls[k]);
+      }
+      for (auto& call : firing) fire_call(call);
+      progress = !firing.empty();
     }
     if (!progress) break;
   }

@@ -228,6 +228,20 @@ StructureResult analyze_structure(int num_variables, std::span<const std::vector
   return r;
 }
 
+std::vector<int> strong_components(std::span<const std::vector<int>> successors) {
+  Directed g(successors.size());
+  for (std::size_t v = 0; v < successors.size(); ++v) {
+    for (int w : successors[v]) {
+      if (w < 0 || static_cast<std::size_t>(w) >= successors.size())
+        throw std::invalid_argument(fmt::format("strong_components: vertex {} out of range", w));
+      boost::add_edge(v, idx(w), g);
+    }
+  }
+  std::vector<int> component(successors.size());
+  if (!successors.empty()) boost::strong_components(g, component.data());
+  return component;
+}
+
 std::string StructureResult::describe() const {
   std::string s;
   if (!overdetermined_equations.empty()) {

@@ -66,6 +66,12 @@ struct MatchingStats {
 std::vector<int> hopcroft_karp(int num_variables, std::span<const std::vector<int>> adjacency,
                                MatchingStats* stats = nullptr);
 
+/// The strongly connected components of the directed graph on 0 .. successors.size()-1
+/// with edges v -> successors[v] (boost::strong_components): each vertex's component, the
+/// components numbered so that no edge leads from a component to a higher-numbered one
+/// (reverse topological order: component 0 has no edge out of itself).
+std::vector<int> strong_components(std::span<const std::vector<int>> successors);
+
 /// Analyses `incidence[e]` = the unknowns (0 .. num_variables-1) equation e mentions.
 /// Duplicate entries are allowed. Throws std::invalid_argument on an out-of-range unknown.
 StructureResult analyze_structure(int num_variables, std::span<const std::vector<int>> incidence);
