@@ -363,3 +363,23 @@ TEST(HopcroftKarpTest, PhasesStayWithinTheSquareRootBound) {
 
 }  // namespace
 }  // namespace hcc::solver
+
+// The waits-for graph of calls at an instant's fixed point (runtime/point_phase.cc,
+// fire_first): a swap a <-> b, a reader c -> a, a lone d. Components with no edge out are
+// {a, b} and {d}; c's component has an edge out. Checked against the definition, by hand.
+TEST(StructureTest, StrongComponentsAreNumberedInReverseTopologicalOrder) {
+  const std::vector<std::vector<int>> succ = {{1}, {0}, {0}, {}};
+  const std::vector<int> comp = hcc::solver::strong_components(succ);
+  ASSERT_EQ(comp.size(), 4u);
+  EXPECT_EQ(comp[0], comp[1]);
+  EXPECT_NE(comp[2], comp[0]);
+  EXPECT_NE(comp[3], comp[0]);
+  EXPECT_NE(comp[3], comp[2]);
+  // No edge leads to a higher-numbered component: c (2) -> a (0) goes down.
+  for (size_t v = 0; v < succ.size(); ++v) {
+    for (int w : succ[v]) EXPECT_LE(comp[static_cast<size_t>(w)], comp[v]);
+  }
+  EXPECT_TRUE(hcc::solver::strong_components({}).empty());
+  EXPECT_THROW(hcc::solver::strong_components(std::vector<std::vector<int>>{{5}}),
+               std::invalid_argument);
+}
