@@ -628,6 +628,30 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
     for (; pass < 3 && !progress; ++pass) {
       bool settled_only = pass < 2;
       if (pass == 1) pending = pending_tells(true);
+      // What the calls still waiting may tell: in this pass a guard that reads it waits
+      // for them (they fire at the fixed point, below) rather than firing on a held value
+      // they change (`o.m(k), if o.r == 0 then k = 2` fired the ask on r = 0, then m made
+      // r = 0.5 or 2; `a.set(b.k), b.set(a.k), if a.k == 1` fired on a.k's old value).
+      // Guards reading nothing they tell are judged as before.
+      std::set<int> waiting_tells;
+      bool waiting_unknown = false;
+      if (pass == 2) {
+        for (const auto& call : calls) {
+          if (call.done) continue;
+          const auto& [known, vars] = tells_of(call.node, call.env);
+          waiting_unknown = waiting_unknown || !known;
+          waiting_tells.insert(vars.begin(), vars.end());
+        }
+      }
+      auto waits_for_calls = [&](const Expr& g, const EnvPtr& env) {
+        if (pass != 2 || (waiting_tells.empty() && !waiting_unknown)) return false;
+        const auto& [known, reads] = reads_of(g, env);
+        if (!known || waiting_unknown) return true;
+        for (int v : reads) {
+          if (waiting_tells.count(v) > 0) return true;
+        }
+        return false;
+      };
       if (pass == 2) {
         for (const auto& a : asks) {
           if (a.fired || a.default_fired || a.node->kind == NodeKind::kUnless) continue;
@@ -652,6 +676,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
             !settled_here(*asks[i].node->expr, asks[i].env,
                           {asks[i].node->body.get(), asks[i].node->else_body.get()}))
           continue;
+        if (waits_for_calls(*asks[i].node->expr, asks[i].env)) continue;
         if (pass == 2 && !decide_order(asks[i].node->expr.get(),
                                        may_wait(asks[i].node->expr.get(), asks[i].env)))
           continue;
@@ -673,6 +698,7 @@ void Engine::Impl::attempt_instant(const std::vector<Job>& due,
         if (!(now && (w.pending || w.kind == Watcher::kWhen || !w.last))) continue;
         if (settled_only && !w.pending && !settled_here(*w.cond, w.env, {w.body, nullptr}))
           continue;
+        if (waits_for_calls(*w.cond, w.env)) continue;
         if (pass == 2 && !decide_order(w.cond, may_wait(w.cond, w.env))) continue;
         const Expr* cond = w.cond;
         EnvPtr env = w.env;
