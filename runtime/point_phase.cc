@@ -457,9 +457,20 @@ std::vector<size_t> Engine::Impl::fire_first(const std::vector<size_t>& waiting)
       if (comp[static_cast<size_t>(j)] != comp[k]) leaves[static_cast<size_t>(comp[k])] = true;
     }
   }
+  // When cycles are among them, those fire first: a lone call may be waiting for a body
+  // (an ask) that itself waits for a cycle, and is settled once the cycle has fired
+  // (`r.set(x)` beside `a.set(b.k), b.set(a.k), if a.k == 2 then x = 7` gets 7).
+  std::vector<size_t> size(n, 0);  // by component
+  for (size_t k = 0; k < n; ++k) ++size[static_cast<size_t>(comp[k])];
+  bool cycles = false;
+  for (size_t k = 0; k < n; ++k) {
+    const auto c = static_cast<size_t>(comp[k]);
+    cycles = cycles || (!leaves[c] && size[c] > 1);
+  }
   std::vector<size_t> first;
   for (size_t k = 0; k < n; ++k) {
-    if (!leaves[static_cast<size_t>(comp[k])]) first.push_back(waiting[k]);
+    const auto c = static_cast<size_t>(comp[k]);
+    if (!leaves[c] && (!cycles || size[c] > 1)) first.push_back(waiting[k]);
   }
   return first;
 }
