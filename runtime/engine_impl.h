@@ -538,6 +538,8 @@ struct Engine::Impl {
   // Of the calls still waiting at the fixed point (positions in `calls`), those to fire
   // together now: the cycles (and lone calls) that wait for no other waiting call.
   std::vector<size_t> fire_first(const std::vector<size_t>& waiting);
+  // What a call's arguments read (reads_of of each): whether known, and the variables.
+  std::pair<bool, std::vector<int>> argument_reads(const Call& call);
   std::vector<Job> prints;
 
   Impl(Model& m, const NativeRegistry& n, EngineOptions o, Recorder& r, std::ostream& p);
@@ -561,6 +563,9 @@ struct Engine::Impl {
   // (edge_instant), which stands for t+, zero_atoms holds every comparison on its boundary
   // on that right limit with the direction it moves in.
   EvalContext ctx();
+  // Guards on the right limit of the instant (guard_right, bools told there): comparisons
+  // on their boundary by their slope, steps on theirs by the side their argument moves into.
+  EvalContext right_limit_ctx();
   size_t nvars() const { return model.vars.size(); }
 
   // ------------------------------------------------------------------ expanding agents
@@ -933,6 +938,9 @@ struct Engine::Impl {
 
   double slope(const Expr& cmp, const Env& env);
   double right_slope(const Expr& cmp, const Env& env);
+  // g a slope_step later along the current trajectory (every variable extrapolated by its
+  // rate): slope's and value_after's extrapolation.
+  double later(const std::function<double(EvalContext&)>& g);
   // A value a slope_step later along the current trajectory (slope's extrapolation).
   double value_after(const Expr& e, const Env& env);
 

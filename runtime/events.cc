@@ -61,47 +61,37 @@ void Engine::Impl::check_accumulation(const std::map<Atom, int>& fired) {
   }
 }
 
-namespace {
-// g a slope_step later along the current trajectory (every variable extrapolated by its
-// rate), and its value now: g1, g0.
-std::pair<double, double> extrapolated(Model& model, double t,
-                                       const std::function<double(EvalContext&)>& g) {
-  EvalContext c{model, nullptr, t, false, nullptr, nullptr};
-  double g0 = g(c);
-  double h = slope_step(t);
-  std::vector<double> saved(model.vars.size());
-  for (size_t i = 0; i < model.vars.size(); ++i) {
+double Engine::Impl::later(const std::function<double(EvalContext&)>& g) {
+  // Every variable extrapolated by its rate, g evaluated, the values restored.
+  const double h = slope_step(t);
+  std::vector<double> saved(nvars());
+  for (size_t i = 0; i < nvars(); ++i) {
     saved[i] = model.vars[i].value;
     model.vars[i].value += h * model.vars[i].deriv;
   }
-  EvalContext c2{model, nullptr, t + h, false, nullptr, nullptr};
-  double g1 = g(c2);
-  for (size_t i = 0; i < model.vars.size(); ++i) model.vars[i].value = saved[i];
-  return {g1, g0};
+  EvalContext c{model, &natives, t + h, false, nullptr, nullptr};
+  const double g1 = g(c);
+  for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
+  return g1;
 }
-}  // namespace
 
 double Engine::Impl::slope(const Expr& cmp, const Env& env) {
-  // dg/dt for g = a - b, by the forward extrapolation.
-  auto [g1, g0] = extrapolated(model, t, [&](EvalContext& c) {
-    c.natives = &natives;
-    return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
-  });
-  return (g1 - g0) / slope_step(t);
+  // dg/dt for g = a - b, by a forward extrapolation.
+  auto g = [&](EvalContext& c) { return eval(*cmp.a, env, c) - eval(*cmp.b, env, c); };
+  EvalContext now{model, &natives, t, false, nullptr, nullptr};
+  const double g0 = g(now);
+  return (later(g) - g0) / slope_step(t);
 }
 
 double Engine::Impl::right_slope(const Expr& cmp, const Env& env) {
   // As slope, from g's right limit: a step that jumps here (floor(x) - 1 at x = 1) is
   // taken after its jump, so the slope is the new branch's, not the jump over h.
-  auto [g1, g0] = extrapolated(model, t, [&](EvalContext& c) {
-    c.natives = &natives;
-    if (c.t == t) {
-      c.right_value_after = &value_after_fn;
-      c.after_envs = &right_after_envs;
-    }
-    return eval(*cmp.a, env, c) - eval(*cmp.b, env, c);
-  });
-  return (g1 - g0) / slope_step(t);
+  auto g = [&](EvalContext& c) { return eval(*cmp.a, env, c) - eval(*cmp.b, env, c); };
+  EvalContext now{model, &natives, t, false, nullptr, nullptr};
+  now.right_value_after = &value_after_fn;
+  now.after_envs = &right_after_envs;
+  const double g0 = g(now);
+  return (later(g) - g0) / slope_step(t);
 }
 
 double Engine::Impl::value_after(const Expr& e, const Env& env) {
@@ -113,18 +103,18 @@ double Engine::Impl::value_after(const Expr& e, const Env& env) {
       break;
     }
   }
-  auto [after, now] = extrapolated(model, t, [&](EvalContext& c) {
-    c.natives = &natives;
-    return c.t == t ? 0.0 : eval(e, *at, c);
-  });
-  (void)now;
-  return after;
+  return later([&](EvalContext& c) { return eval(e, *at, c); });
 }
 
-bool Engine::Impl::guard_right(const Expr& g, const Env& env) {
+EvalContext Engine::Impl::right_limit_ctx() {
   EvalContext c{model, &natives, t, false, &right_roots, &right_slope_fn, true};
   c.right_value_after = &value_after_fn;
   c.after_envs = &right_after_envs;
+  return c;
+}
+
+bool Engine::Impl::guard_right(const Expr& g, const Env& env) {
+  EvalContext c = right_limit_ctx();
   return eval_bool(g, env, c);
 }
 

@@ -930,13 +930,7 @@ std::vector<double> Engine::Impl::told_bool_values(bool right_limit, bool before
     }
     double v = 1.0;
     if (b.value) {
-      EvalContext c =
-          right_limit ? EvalContext{model, &natives, t, false, &right_roots, &right_slope_fn, true}
-                      : ctx();
-      if (right_limit) {
-        c.right_value_after = &value_after_fn;
-        c.after_envs = &right_after_envs;
-      }
+      EvalContext c = right_limit ? right_limit_ctx() : ctx();
       v = eval_bool(*b.value, *b.env, c) ? 1.0 : 0.0;
     }
     if (b.negate) v = 1.0 - v;

@@ -371,12 +371,8 @@ struct Engine::Impl::Reach {
     join_added(m, guard, env);
     for (size_t k = m.calls; k < impl.calls.size() && ok; ++k) {
       if (impl.calls[k].done) continue;
-      bool constant_args = true;
-      for (const auto& arg : impl.calls[k].expr->args) {
-        const auto& [known, vars] = impl.reads_of(*arg.value, impl.calls[k].env);
-        constant_args = constant_args && known && vars.empty();
-      }
-      if (!constant_args || !untouched(*impl.calls[k].expr, *impl.calls[k].env)) {
+      const auto [known, reads] = impl.argument_reads(impl.calls[k]);
+      if (!known || !reads.empty() || !untouched(*impl.calls[k].expr, *impl.calls[k].env)) {
         ok = false;
         break;
       }
@@ -413,6 +409,16 @@ struct Engine::Impl::Reach {
   }
 };
 
+std::pair<bool, std::vector<int>> Engine::Impl::argument_reads(const Call& call) {
+  std::pair<bool, std::vector<int>> r{true, {}};
+  for (const auto& arg : call.expr->args) {
+    const auto& [known, vars] = reads_of(*arg.value, call.env);
+    r.first = r.first && known;
+    r.second.insert(r.second.end(), vars.begin(), vars.end());
+  }
+  return r;
+}
+
 std::vector<size_t> Engine::Impl::fire_first(const std::vector<size_t>& waiting) {
   // The graph of the waiting calls, k -> j when j may tell what k's arguments read (or
   // either is not known); its components with no edge out (a cycle, or a call waiting on
@@ -428,14 +434,7 @@ std::vector<size_t> Engine::Impl::fire_first(const std::vector<size_t>& waiting)
     for (int v : vars) tellers[v].push_back(static_cast<int>(j));
   }
   for (size_t k = 0; k < n; ++k) {
-    const Call& c = calls[waiting[k]];
-    bool known_reads = true;
-    std::vector<int> reads;
-    for (const auto& arg : c.expr->args) {
-      const auto& [known, vars] = reads_of(*arg.value, c.env);
-      known_reads = known_reads && known;
-      reads.insert(reads.end(), vars.begin(), vars.end());
-    }
+    const auto [known_reads, reads] = argument_reads(calls[waiting[k]]);
     auto& edges = succ[k];
     if (!known_reads) {
       for (size_t j = 0; j < n; ++j) edges.push_back(static_cast<int>(j));
