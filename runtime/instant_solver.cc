@@ -1,9 +1,12 @@
 // Solving an instant's equations: lowering to the point pool, the real equations in BLT
 // order (structure errors naming the equations), and the bool tells, to a fixed point.
+#include <algorithm>
 #include <functional>
+#include <limits>
 #include <unordered_map>
 
 #include "runtime/engine_impl.h"
+#include "solver/domain_error.h"
 
 namespace hcc::runtime {
 
@@ -574,32 +577,73 @@ void Engine::Impl::solve_reals() {
               left[i] = model.vars[i].left;
             }
             std::set<int> holding;
+            // The slots an over-determined equation that does not hold at these values will
+            // change (a reset `lead = prev(lead) + 1`, a tell `x = 3`): an equation over
+            // them holds only before the change, so it is no constraint to set aside
+            // (`follow = lead` beside that reset was dropped, and follow kept its value).
+            std::set<int> changing;
+            // What a tell changes: the variable it is written for (`worst = max(prev(worst),
+            // abs(q - 1.5))` changes worst, not the state q it reads), else all it mentions.
+            auto change = [&](int k) {
+              int l = lhs_var(eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])]);
+              if (l >= 0) {
+                changing.insert(l);
+              } else {
+                changing.insert(mentions[static_cast<size_t>(k)].begin(),
+                                mentions[static_cast<size_t>(k)].end());
+              }
+            };
             for (int k : sr.overdetermined_equations) {
-              if (eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])].init_var >= 0) continue;
-              bool states_only = !mentions[static_cast<size_t>(k)].empty();
+              const Equation& q = eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])];
+              bool states_only = q.init_var < 0 && !mentions[static_cast<size_t>(k)].empty();
               for (int sl : mentions[static_cast<size_t>(k)]) {
                 states_only = states_only && static_cast<size_t>(sl) < n &&
                               model.vars[static_cast<size_t>(sl)].has_derivative;
               }
               // A reset (it reads prev) is an assignment, never a constraint to check.
-              if (!states_only ||
-                  !solver::incidence(point_pool, res[static_cast<size_t>(k)]).params.empty())
-                continue;
-              double r = solver::evaluate(point_pool, res[static_cast<size_t>(k)],
-                                          solver::EvalPoint{at.data(), nullptr, left.data(), t});
+              bool candidate =
+                  states_only &&
+                  solver::incidence(point_pool, res[static_cast<size_t>(k)]).params.empty();
+              double r = std::numeric_limits<double>::quiet_NaN();
+              try {
+                r = solver::evaluate(point_pool, res[static_cast<size_t>(k)],
+                                     solver::EvalPoint{at.data(), nullptr, left.data(), t});
+              } catch (const solver::DomainError&) {
+              }  // (not holding: it changes what it mentions)
               // Within IDA's accuracy when the last interval kept it (a persistent
-              // constraint); else only to rounding, relative to the states' values: a
-              // one-time tell `x = 3e-6` on x = 0 is a value to give x, not a constraint
-              // that holds (it was set aside within 1e-5 and lost).
-              const Equation& q = eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])];
+              // constraint); else only to rounding, relative to the values: a one-time
+              // tell `x = 3e-6` on x = 0 is a value to give x, not a constraint that holds
+              // (it was set aside within 1e-5 and lost).
               double tol = 0.0;
-              if (last_interval_equations.count({q.expr, q.env.get()}) > 0) {
+              if (candidate && last_interval_equations.count({q.expr, q.env.get()}) > 0) {
                 tol = std::max(kConstraintTolerance, kConstraintRtolFactor * opt.rtol);
               } else {
                 for (int sl : mentions[static_cast<size_t>(k)])
                   tol += kConstraintTolerance * std::abs(at[static_cast<size_t>(sl)]);
               }
-              if (std::abs(r) <= tol) holding.insert(k);
+              bool holds = std::abs(r) <= tol;
+              if (candidate && holds) {
+                holding.insert(k);
+              } else if (!holds) {
+                change(k);
+              }
+            }
+            // What an equation kept over a changing slot mentions may change in turn
+            // (`z = y, y = x * x` beside `x = 3`): to the fixed point.
+            for (bool grew = true; grew;) {
+              grew = false;
+              for (auto it = holding.begin(); it != holding.end();) {
+                const auto& ms = mentions[static_cast<size_t>(*it)];
+                bool touches = std::any_of(ms.begin(), ms.end(),
+                                           [&](int sl) { return changing.count(sl) > 0; });
+                if (!touches) {
+                  ++it;
+                  continue;
+                }
+                change(*it);
+                it = holding.erase(it);
+                grew = true;
+              }
             }
             if (!holding.empty()) {
               state_constraints_hold = true;
