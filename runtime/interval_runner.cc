@@ -641,6 +641,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   }
   std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction
   switched = false;
+  bool inside_step = false;
   try {
     while (true) {
       double tout = std::min(output_time(output_k), stop);
@@ -667,6 +668,9 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       copy_back();
       t = ida.t();
       if (r.outcome == solver::StepOutcome::kRoot) {
+        // A crossing found inside a step: IDA stands past it; what goes on from here
+        // restarts it (an instant does in any case).
+        inside_step = inside_step || r.inside_step;
         bool real = false;
         for (size_t k = 0; k < r.roots.size(); ++k) {
           if (r.roots[k] == 0) continue;
@@ -694,7 +698,16 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           add_simultaneous_roots(mode, fired);
           break;
         }
-        if (t < tout) continue;  // only catch-up roots: go on to the output time
+        if (t < tout) {  // only catch-up roots: go on to the output time
+          if (r.inside_step) {
+            count_ida(mode);
+            const std::vector<double> y0(ida.y().begin(), ida.y().end());
+            const std::vector<double> yp0(ida.yp().begin(), ida.yp().end());
+            init_ida(mode, t, y0, yp0);
+            ida.set_stop_time(stop);
+          }
+          continue;
+        }
       }
       if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
         t = stop;
@@ -726,7 +739,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   count_ida(mode);
   // IDA stands at (t, y, y') of the model's values now (copy_back), unless the interval
   // ended at a stop time IDA reached only within rounding.
-  mode.resumable = !switched;
+  mode.resumable = !switched && !inside_step;
   mode.resume_params = std::move(p);
   last_interval_mode = &mode;
   return fired;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 #include <string_view>
 #include <utility>
 
@@ -95,7 +96,21 @@ struct IntervalSolver::Impl {
   SUNMatrix matrix = nullptr;
   SUNLinearSolver linsol = nullptr;
   double t = 0.0;
+  double tout = 0.0;  // what the running `advance` asked for
   bool stop_time_set = false;
+  // The roots scanned inside each step (scan_step): IDA compares a root function's signs
+  // at the ends of a step only, so a guard true for less than a step (a narrow window, a
+  // peak just above a threshold) is never seen.
+  struct Scan {
+    double t = 0.0;                          // scanned up to here
+    bool valid = false;                      // g and rate at t are known
+    std::vector<double> g, rate;             // the root functions and their rates of change at t
+    std::vector<double> ga, gb, gm, rb, gx;  // scratch
+    N_Vector y = nullptr, yp = nullptr;
+    bool found = false;  // a crossing inside a step: at `at`, directions in `dirs`
+    double at = 0.0;
+    std::vector<int> dirs;
+  } scan;
   std::exception_ptr pending;  // exception thrown inside a callback
   // A DomainError in a trial step's residual or Jacobian: recoverable (IDA retries with a
   // smaller step); its message is added if IDA gives up.
@@ -107,6 +122,8 @@ struct IntervalSolver::Impl {
     if (linsol != nullptr) SUNLinSolFree(linsol);
     if (matrix != nullptr) SUNMatDestroy(matrix);
     if (work != nullptr) N_VDestroy(work);
+    if (scan.y != nullptr) N_VDestroy(scan.y);
+    if (scan.yp != nullptr) N_VDestroy(scan.yp);
     if (yp != nullptr) N_VDestroy(yp);
     if (yy != nullptr) N_VDestroy(yy);
     if (ctx != nullptr) SUNContext_Free(&ctx);
@@ -148,10 +165,15 @@ struct IntervalSolver::Impl {
     }
   }
 
+  bool scan_step(double tt, const double* y, const double* yp, const double* g);
+
   static int root_fn(double tt, N_Vector y, N_Vector ypv, double* gout, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
       self->roots.evaluate(data(y), data(ypv), self->params.data(), tt, gout);
+      // A crossing inside the step ends the integration here (IDA_RTFUNC_FAIL, which
+      // `advance` turns into a root at the crossing).
+      if (self->scan_step(tt, data(y), data(ypv), gout)) return 1;
       return 0;
     } catch (...) {
       self->pending = std::current_exception();
@@ -271,6 +293,171 @@ IntervalSolver::IntervalSolver(ExprPool& pool, const DaeSystem& system, const Id
 
 IntervalSolver::~IntervalSolver() = default;
 
+namespace {
+
+// The rate of a root function along the solution is taken over this fraction of the step
+// (a forward difference in the direction of y'): enough for the cubic below, far above
+// rounding for any step IDA takes.
+constexpr double kScanRateStep = 1e-6;
+// The value at an extremum of the cubic model is checked against the solution's when it
+// comes within this fraction of the way from the ends' values to zero: the model is a
+// guide, the crossing is judged on IDA's own interpolated solution.
+constexpr double kScanMargin = 0.5;
+// Bisection to IDA's own root tolerance (IDA's ttol: 100 units of rounding of t and h).
+constexpr double kScanTimeRounding = 100.0 * std::numeric_limits<double>::epsilon();
+constexpr int kScanBisections = 200;
+
+// The cubic over u in [0, 1] with values g0, g1 and slopes (per unit u) d0, d1 at the ends.
+double hermite(double g0, double d0, double g1, double d1, double u) {
+  double u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * g0 + (u3 - 2 * u2 + u) * d0 + (-2 * u3 + 3 * u2) * g1 +
+         (u3 - u2) * d1;
+}
+
+// Where that cubic has its extrema inside (0, 1).
+std::vector<double> hermite_extrema(double g0, double d0, double g1, double d1) {
+  double A = 6 * g0 + 3 * d0 - 6 * g1 + 3 * d1, B = -6 * g0 - 4 * d0 + 6 * g1 - 2 * d1, C = d0;
+  std::vector<double> u;
+  auto keep = [&](double x) {
+    if (x > 0.0 && x < 1.0) u.push_back(x);
+  };
+  if (A == 0.0) {
+    if (B != 0.0) keep(-C / B);
+    return u;
+  }
+  double disc = B * B - 4 * A * C;
+  if (disc < 0.0) return u;
+  double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+  if (q != 0.0) keep(C / q);
+  keep(q / A);
+  return u;
+}
+
+int sign_of(double v) { return (v > 0.0) - (v < 0.0); }
+
+}  // namespace
+
+bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* ypv,
+                                     const double* g) {
+  if (num_roots == 0 || mem == nullptr) return false;
+  sunrealtype tn = 0.0, hused = 0.0;
+  if (IDAGetCurrentTime(mem, &tn) != IDA_SUCCESS || IDAGetLastStep(mem, &hused) != IDA_SUCCESS)
+    return false;
+  // Only IDA's check of a step just taken: at its end, or at the output time inside it
+  // (IDARcheck3); its searches between (IDARootfind) lie before, its checks at the start
+  // of a call (IDARcheck2) at the scanned end.
+  if (!(tt == tn || tt == tout) || !(tt > scan.t) || !(hused > 0.0)) return false;
+  const double a = std::max({scan.t, t, tn - hused});
+  const double h = tt - a;
+  if (!(h > 0.0)) return false;
+  const std::size_t R = num_roots;
+  if (scan.y == nullptr) {
+    scan.y = N_VClone(yy);
+    scan.yp = N_VClone(yy);
+    if (scan.y == nullptr || scan.yp == nullptr) return false;
+  }
+  for (auto* v : {&scan.g, &scan.rate, &scan.ga, &scan.gb, &scan.gm, &scan.rb, &scan.gx})
+    v->resize(R);
+  // The root functions on IDA's interpolating polynomial of the last step.
+  auto g_at = [&](double ts, std::vector<double>& out) {
+    if (IDAGetDky(mem, ts, 0, scan.y) != IDA_SUCCESS ||
+        IDAGetDky(mem, ts, 1, scan.yp) != IDA_SUCCESS)
+      return false;
+    roots.evaluate(data(scan.y), data(scan.yp), params.data(), ts, out.data());
+    return true;
+  };
+  // Their rates at (ts, yv, ypv), whose values are g0.
+  auto rate_at = [&](double ts, const double* yv, const double* ypv0, const double* g0,
+                     std::vector<double>& out) {
+    const double eps = kScanRateStep * h;
+    double* shifted = data(scan.y);
+    for (std::size_t i = 0; i < n; ++i) shifted[i] = yv[i] + eps * ypv0[i];
+    if (!(ts + eps > ts)) {
+      std::fill(out.begin(), out.end(), 0.0);
+      return;
+    }
+    roots.evaluate(shifted, ypv0, params.data(), ts + eps, out.data());
+    for (std::size_t k = 0; k < R; ++k) out[k] = (out[k] - g0[k]) / eps;
+  };
+  std::vector<double>& ga = scan.ga;
+  std::vector<double> ra(R);
+  if (scan.valid && a == scan.t) {
+    ga = scan.g;
+    ra = scan.rate;
+  } else {
+    if (!g_at(a, ga)) return false;
+    std::vector<double> ya(data(scan.y), data(scan.y) + n), ypa(data(scan.yp), data(scan.yp) + n);
+    rate_at(a, ya.data(), ypa.data(), ga.data(), ra);
+  }
+  std::copy(g, g + R, scan.gb.begin());
+  rate_at(tt, y, ypv, g, scan.rb);
+  const std::vector<double>& gb = scan.gb;
+  const std::vector<double>& rb = scan.rb;
+  // The first time in (lo, hi] where root k has left the sign it has at lo (bisection on
+  // the solution; its sign at hi differs).
+  auto first_crossing = [&](std::size_t k, double lo, double hi) {
+    const double tol = kScanTimeRounding * (std::abs(tt) + h);
+    const int s0 = sign_of(ga[k]);
+    for (int i = 0; i < kScanBisections && hi - lo > tol; ++i) {
+      double mid = 0.5 * (lo + hi);
+      if (!g_at(mid, scan.gx)) break;
+      if (sign_of(scan.gx[k]) == s0) {
+        lo = mid;
+      } else {
+        hi = mid;
+      }
+    }
+    return hi;
+  };
+  bool any_same = false;
+  for (std::size_t k = 0; k < R; ++k) any_same = any_same || ga[k] * gb[k] > 0.0;
+  double hidden = std::numeric_limits<double>::infinity();
+  if (any_same) {
+    if (!g_at(a + 0.5 * h, scan.gm)) return false;
+    for (std::size_t k = 0; k < R; ++k) {
+      if (!(ga[k] * gb[k] > 0.0)) continue;
+      const int s0 = sign_of(ga[k]);
+      double bracket = std::numeric_limits<double>::infinity();
+      if (sign_of(scan.gm[k]) != s0) bracket = a + 0.5 * h;
+      // The cubic through the ends' values and rates: where it turns back, the solution
+      // may have crossed and come back.
+      for (double u : hermite_extrema(ga[k], h * ra[k], gb[k], h * rb[k])) {
+        const double te = a + u * h;
+        if (te >= bracket) continue;
+        double p = hermite(ga[k], h * ra[k], gb[k], h * rb[k], u);
+        if (s0 * p >= kScanMargin * std::min(std::abs(ga[k]), std::abs(gb[k]))) continue;
+        if (!g_at(te, scan.gx)) continue;
+        if (sign_of(scan.gx[k]) != s0) bracket = te;
+      }
+      if (bracket < hidden) hidden = first_crossing(k, a, bracket);
+    }
+  }
+  if (std::isinf(hidden)) {
+    bool changes = false;
+    for (std::size_t k = 0; k < R; ++k) changes = changes || sign_of(ga[k]) != sign_of(gb[k]);
+    if (!changes) {  // nothing in the step: scanned
+      scan.t = tt;
+      scan.g = gb;
+      scan.rate = rb;
+      scan.valid = true;
+    }
+    return false;
+  }
+  // IDA's own roots (a change of sign over the step) come first when they are not later.
+  for (std::size_t k = 0; k < R; ++k) {
+    if (ga[k] == 0.0 || sign_of(ga[k]) == sign_of(gb[k])) continue;
+    if (first_crossing(k, a, tt) <= hidden) return false;
+  }
+  if (!g_at(hidden, scan.gx)) return false;
+  scan.found = true;
+  scan.at = hidden;
+  scan.dirs.assign(R, 0);
+  for (std::size_t k = 0; k < R; ++k) {
+    if (ga[k] != 0.0 && sign_of(scan.gx[k]) != sign_of(ga[k])) scan.dirs[k] = ga[k] < 0.0 ? 1 : -1;
+  }
+  return true;
+}
+
 void IntervalSolver::Impl::setup(double t0) {
   mem = require(IDACreate(ctx), "IDACreate", t0);
   check(IDASetErrHandlerFn(mem, &Impl::error_handler, this), "IDASetErrHandlerFn");
@@ -323,6 +510,9 @@ void IntervalSolver::init(double t0, std::span<const double> y0, std::span<const
   std::copy(y0.begin(), y0.end(), data(m.yy));
   std::copy(yp0.begin(), yp0.end(), data(m.yp));
   m.t = t0;
+  m.scan.t = t0;
+  m.scan.valid = false;
+  m.scan.found = false;
   if (m.mem == nullptr) {
     m.setup(t0);
   } else {
@@ -355,7 +545,25 @@ StepResult IntervalSolver::advance(double tout) {
   Impl& m = *impl_;
   if (m.mem == nullptr) throw std::logic_error("IntervalSolver::advance before init");
   double tret = m.t;
+  m.tout = tout;
   int flag = IDASolve(m.mem, tout, &tret, m.yy, m.yp, IDA_NORMAL);
+  if (flag == IDA_RTFUNC_FAIL && m.scan.found && !m.pending) {
+    // A crossing inside the step just taken (scan_step): a root there, on IDA's
+    // interpolating polynomial, as IDA gives its own.
+    m.scan.found = false;
+    m.last_message.clear();
+    m.t = m.scan.at;
+    m.check(IDAGetDky(m.mem, m.t, 0, m.yy), "IDAGetDky");
+    m.check(IDAGetDky(m.mem, m.t, 1, m.yp), "IDAGetDky");
+    m.scan.t = m.t;
+    m.scan.valid = false;
+    StepResult r;
+    r.t = m.t;
+    r.outcome = StepOutcome::kRoot;
+    r.roots = m.scan.dirs;
+    r.inside_step = true;
+    return r;
+  }
   if (flag < 0) {
     // Report the time IDA had reached, not the one it was asked for.
     double tcur = m.t;

@@ -101,6 +101,10 @@ struct StepResult {
   double t = 0.0;
   /// For kRoot: per root function, +1 / -1 when it crossed zero increasing / decreasing, else 0.
   std::vector<int> roots;
+  /// For kRoot: found inside a step whose ends had the same signs (the crossing and back
+  /// fell within one step, IntervalSolver::Impl::scan_step); IDA itself stands past `t`,
+  /// so it must be restarted (`init`) to go on from there.
+  bool inside_step = false;
 };
 
 /// Counters from IDA since the last `init`.
