@@ -307,6 +307,48 @@ TEST(IdaSolverTest, FallingBallRootAndReinit) {
   EXPECT_NEAR(r.t, t1 + 2.0 * e * std::sqrt(2.0 * h / g), 1e-8);
 }
 
+TEST(IdaSolverTest, RootInsideOneStepIsFound) {
+  // y' = 1 from 0 and the root function (y - 5)^2 - 0.01: negative only for 4.9 < t < 5.1.
+  // Nothing limits IDA's steps (y is exact at any step), so they span the window, whose ends
+  // are both positive; the step's scan finds the first crossing, at 4.9, decreasing, and
+  // says that IDA stands past it. Beside it y - 50 crosses once, at 50: IDA's own root.
+  ExprPool p;
+  DaeSystem s;
+  s.residuals = {p.sub(p.der(0), p.one())};
+  ExprId d = p.sub(p.var(0), p.constant(5.0));
+  s.roots = {p.sub(p.mul(d, d), p.constant(0.01)), p.sub(p.var(0), p.constant(50.0))};
+  IntervalSolver ida(p, s, IdaOptions{});
+  ida.init(0.0, std::vector<double>{0.0}, std::vector<double>{1.0});
+  StepResult r = ida.advance(100.0);
+  ASSERT_EQ(r.outcome, StepOutcome::kRoot);
+  EXPECT_TRUE(r.inside_step);
+  EXPECT_EQ(r.roots, (std::vector<int>{-1, 0}));
+  EXPECT_NEAR(r.t, 4.9, 1e-10);
+  EXPECT_NEAR(ida.y()[0], 4.9, 1e-10);
+  EXPECT_GT(ida.current_time(), r.t);
+  // Restarted past the window: the next root is IDA's own, y = 50.
+  ida.reinit(5.2, std::vector<double>{5.2}, std::vector<double>{1.0});
+  r = ida.advance(100.0);
+  ASSERT_EQ(r.outcome, StepOutcome::kRoot);
+  EXPECT_FALSE(r.inside_step);
+  EXPECT_EQ(r.roots, (std::vector<int>{0, 1}));
+  EXPECT_NEAR(r.t, 50.0, 1e-8);
+}
+
+TEST(IdaSolverTest, RootTouchingZeroWithoutCrossingIsNoRoot) {
+  // (y - 5)^2 touches zero at t = 5 and stays >= 0: no sign change, no root.
+  ExprPool p;
+  DaeSystem s;
+  s.residuals = {p.sub(p.der(0), p.one())};
+  ExprId d = p.sub(p.var(0), p.constant(5.0));
+  s.roots = {p.mul(d, d)};
+  IntervalSolver ida(p, s, IdaOptions{});
+  ida.init(0.0, std::vector<double>{0.0}, std::vector<double>{1.0});
+  StepResult r = ida.advance(100.0);
+  EXPECT_EQ(r.outcome, StepOutcome::kReachedTout);
+  EXPECT_NEAR(ida.y()[0], 100.0, 1e-9);
+}
+
 TEST(IdaSolverTest, StopTimeForKnownEvents) {
   ExprPool p;
   DaeSystem s;
