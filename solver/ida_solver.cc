@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <string_view>
 #include <utility>
@@ -102,10 +103,10 @@ struct IntervalSolver::Impl {
   // at the ends of a step only, so a guard true for less than a step (a narrow window, a
   // peak just above a threshold) is never seen.
   struct Scan {
-    double t = 0.0;                          // scanned up to here
-    bool valid = false;                      // g and rate at t are known
-    std::vector<double> g, rate;             // the root functions and their rates of change at t
-    std::vector<double> ga, gb, gm, rb, gx;  // scratch
+    double t = 0.0;                      // scanned up to here
+    bool valid = false;                  // g and rate at t are known
+    std::vector<double> g, rate;         // the root functions and their rates of change at t
+    std::vector<double> ga, gb, rb, gx;  // scratch
     N_Vector y = nullptr, yp = nullptr;
     bool found = false;  // a crossing inside a step: at `at`, directions in `dirs`
     double at = 0.0;
@@ -303,6 +304,12 @@ constexpr double kScanRateStep = 1e-6;
 // comes within this fraction of the way from the ends' values to zero: the model is a
 // guide, the crossing is judged on IDA's own interpolated solution.
 constexpr double kScanMargin = 0.5;
+// Levels of thirds a step's scan goes down where the cubic does not resolve a root function
+// (at most 3^3 = 27 parts of a step, each two evaluations and two for the rates).
+constexpr int kScanDepth = 3;
+// Points across a step at which a root function that changes sign over it is sampled, to
+// see whether it crossed more than once (only in a step where some root crosses).
+constexpr int kScanSamples = 8;
 // Bisection to IDA's own root tolerance (IDA's ttol: 100 units of rounding of t and h).
 constexpr double kScanTimeRounding = 100.0 * std::numeric_limits<double>::epsilon();
 constexpr int kScanBisections = 200;
@@ -356,8 +363,7 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
     scan.yp = N_VClone(yy);
     if (scan.y == nullptr || scan.yp == nullptr) return false;
   }
-  for (auto* v : {&scan.g, &scan.rate, &scan.ga, &scan.gb, &scan.gm, &scan.rb, &scan.gx})
-    v->resize(R);
+  for (auto* v : {&scan.g, &scan.rate, &scan.ga, &scan.gb, &scan.rb, &scan.gx}) v->resize(R);
   // The root functions on IDA's interpolating polynomial of the last step.
   auto g_at = [&](double ts, std::vector<double>& out) {
     if (IDAGetDky(mem, ts, 0, scan.y) != IDA_SUCCESS ||
@@ -409,27 +415,107 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
     }
     return hi;
   };
-  bool any_same = false;
-  for (std::size_t k = 0; k < R; ++k) any_same = any_same || ga[k] * gb[k] > 0.0;
-  double hidden = std::numeric_limits<double>::infinity();
-  if (any_same) {
-    if (!g_at(a + 0.5 * h, scan.gm)) return false;
-    for (std::size_t k = 0; k < R; ++k) {
-      if (!(ga[k] * gb[k] > 0.0)) continue;
+  // The candidates: the same sign at both ends (a change of sign is IDA's own root).
+  std::vector<std::size_t> cand;
+  for (std::size_t k = 0; k < R; ++k) {
+    if (ga[k] * gb[k] > 0.0) cand.push_back(k);
+  }
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  // The first crossing of a candidate in (lo, hi], whose ends have their sign at a, from
+  // the values at a third and two thirds of the way and the cubic through the ends'
+  // values and rates (where it turns back, the solution may have crossed and come back).
+  // Where that cubic misses the values between by more than kScanMargin of their distance
+  // to zero, the part does not resolve the root function (it oscillates within it): its
+  // thirds are searched in turn, down to kScanDepth levels.
+  using Values = std::vector<double>;
+  std::function<double(double, const Values&, const Values&, double, const Values&, const Values&,
+                       int)>
+      search = [&](double lo, const Values& glo, const Values& rlo, double hi, const Values& ghi,
+                   const Values& rhi, int depth) -> double {
+    const double w = hi - lo;
+    const double t1 = lo + w / 3.0, t2 = lo + 2.0 * w / 3.0;
+    Values g1(R), g2(R);
+    if (!g_at(t1, g1) || !g_at(t2, g2)) return kNone;
+    double found = kNone;
+    bool unresolved = false;
+    for (std::size_t k : cand) {
       const int s0 = sign_of(ga[k]);
-      double bracket = std::numeric_limits<double>::infinity();
-      if (sign_of(scan.gm[k]) != s0) bracket = a + 0.5 * h;
-      // The cubic through the ends' values and rates: where it turns back, the solution
-      // may have crossed and come back.
-      for (double u : hermite_extrema(ga[k], h * ra[k], gb[k], h * rb[k])) {
-        const double te = a + u * h;
-        if (te >= bracket) continue;
-        double p = hermite(ga[k], h * ra[k], gb[k], h * rb[k], u);
-        if (s0 * p >= kScanMargin * std::min(std::abs(ga[k]), std::abs(gb[k]))) continue;
-        if (!g_at(te, scan.gx)) continue;
-        if (sign_of(scan.gx[k]) != s0) bracket = te;
+      const double d0 = w * rlo[k], d1 = w * rhi[k];
+      double bracket = kNone;
+      if (sign_of(g1[k]) != s0) {
+        bracket = t1;
+      } else if (sign_of(g2[k]) != s0) {
+        bracket = t2;
+      } else if (sign_of(ghi[k]) != s0) {
+        bracket = hi;
+      } else {
+        for (double u : hermite_extrema(glo[k], d0, ghi[k], d1)) {
+          const double te = lo + u * w;
+          if (te >= bracket) continue;
+          double p = hermite(glo[k], d0, ghi[k], d1, u);
+          if (s0 * p >= kScanMargin * std::min(std::abs(glo[k]), std::abs(ghi[k]))) continue;
+          if (!g_at(te, scan.gx)) continue;
+          if (sign_of(scan.gx[k]) != s0) bracket = te;
+        }
       }
-      if (bracket < hidden) hidden = first_crossing(k, a, bracket);
+      if (bracket < kNone) {
+        found = std::min(found, first_crossing(k, lo, bracket));
+        continue;
+      }
+      const double near = kScanMargin * std::min({std::abs(glo[k]), std::abs(g1[k]),
+                                                  std::abs(g2[k]), std::abs(ghi[k])});
+      unresolved = unresolved ||
+                   std::abs(g1[k] - hermite(glo[k], d0, ghi[k], d1, 1.0 / 3.0)) > near ||
+                   std::abs(g2[k] - hermite(glo[k], d0, ghi[k], d1, 2.0 / 3.0)) > near;
+    }
+    if (found < kNone || !unresolved || depth >= kScanDepth) return found;
+    Values r1(R), r2(R);
+    if (!g_at(t1, scan.gx)) return kNone;
+    rate_at(t1, data(scan.y), data(scan.yp), g1.data(), r1);
+    if (!g_at(t2, scan.gx)) return kNone;
+    rate_at(t2, data(scan.y), data(scan.yp), g2.data(), r2);
+    double c = search(lo, glo, rlo, t1, g1, r1, depth + 1);
+    if (c < kNone) return c;
+    c = search(t1, g1, r1, t2, g2, r2, depth + 1);
+    if (c < kNone) return c;
+    return search(t2, g2, r2, hi, ghi, rhi, depth + 1);
+  };
+  double hidden = cand.empty() ? kNone : search(a, ga, ra, tt, gb, rb, 0);
+  // A root whose signs at the ends differ is IDA's, whose search finds a crossing, not
+  // always the first: one that crosses three times in the step (a guard true for a moment,
+  // then false again, before it turns true) was found at its last crossing and the two
+  // before it lost. Such a root is sampled across the step; when its sign alternates more
+  // than once, its first crossing is this scan's.
+  double single = kNone;  // the earliest crossing of a root seen to cross once (IDA's)
+  std::vector<Values> across;
+  for (std::size_t k = 0; k < R; ++k) {
+    if (ga[k] == 0.0 || sign_of(ga[k]) == sign_of(gb[k])) continue;
+    if (across.empty()) {
+      across.assign(kScanSamples, Values(R));
+      for (int i = 0; i < kScanSamples; ++i) {
+        if (!g_at(a + h * (i + 1) / (kScanSamples + 1), across[static_cast<std::size_t>(i)]))
+          return false;
+      }
+    }
+    int now = sign_of(ga[k]), changes = 0;
+    double before = a, lo = a, hi = tt;
+    for (int i = 0; i <= kScanSamples; ++i) {
+      const double ti = i < kScanSamples ? a + h * (i + 1) / (kScanSamples + 1) : tt;
+      const int si = sign_of(i < kScanSamples ? across[static_cast<std::size_t>(i)][k] : gb[k]);
+      if (si != now) {
+        if (changes++ == 0) {
+          lo = before;
+          hi = ti;
+        }
+        now = si;
+      }
+      before = ti;
+    }
+    const double c = first_crossing(k, lo, hi);
+    if (changes >= 2) {
+      hidden = std::min(hidden, c);
+    } else {
+      single = std::min(single, c);
     }
   }
   if (std::isinf(hidden)) {
@@ -443,11 +529,8 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
     }
     return false;
   }
-  // IDA's own roots (a change of sign over the step) come first when they are not later.
-  for (std::size_t k = 0; k < R; ++k) {
-    if (ga[k] == 0.0 || sign_of(ga[k]) == sign_of(gb[k])) continue;
-    if (first_crossing(k, a, tt) <= hidden) return false;
-  }
+  // IDA's own roots come first when they are not later.
+  if (single <= hidden) return false;
   if (!g_at(hidden, scan.gx)) return false;
   scan.found = true;
   scan.at = hidden;
