@@ -683,7 +683,12 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
             switched = true;  // a discontinuity: the interval restarts on the new branch
             continue;
           }
-          fired[mode.atoms[k]] = r.roots[k];
+          // A root function that only touches zero and turns back ((x - 1)^2 at x = 1,
+          // met exactly at an output time) does not cross: its rate just after points back
+          // to the side it came from. No event (`(x - 1)^2 < 0` fired there).
+          const Atom& atom = mode.atoms[k];
+          if (slope(*atom.first, *atom.second) * r.roots[k] < 0.0) continue;
+          fired[atom] = r.roots[k];
           real = true;
         }
         if (real) {
