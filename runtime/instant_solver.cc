@@ -798,7 +798,35 @@ void Engine::Impl::solve_reals() {
             solves_freed_state = states_only;
           }
         }
+        // After the creation instant, a constraint on the states that a tell of the
+        // instant moves (a reset of a pendulum's x beside its rod) is solved for the states
+        // it frees, but nothing at an instant gives the multiplier and the accelerations
+        // that only its derivatives determine: say so, not only which are missing.
+        std::vector<int> moved_constraint;
+        std::vector<int> moved_states;
         if (!incomplete && !state_constraints_hold && !solves_freed_state) {
+          for (size_t k = 0; k < res.size() && moved_constraint.empty(); ++k) {
+            if (eqs[static_cast<size_t>(eq_of[k])].init_var >= 0 || mentions[k].empty()) continue;
+            bool states_only = true, freed = false;
+            for (int sl : mentions[k]) {
+              states_only = states_only && static_cast<size_t>(sl) < n &&
+                            model.vars[static_cast<size_t>(sl)].has_derivative;
+              freed = freed || unknown.count(sl) > 0;
+            }
+            if (!states_only || !freed || !solver::incidence(point_pool, res[k]).params.empty())
+              continue;
+            moved_constraint.push_back(eq_of[k]);
+            moved_states = mentions[k];
+          }
+        }
+        if (!moved_constraint.empty()) {
+          incomplete = structure_error(
+              "an equation constrains differential variables directly and a tell of this "
+              "instant changes them (not supported yet: solving the states of a constraint "
+              "at an instant after t = 0, with the variables only its derivatives "
+              "determine): under-determined system",
+              moved_constraint, moved_states);
+        } else if (!incomplete && !state_constraints_hold && !solves_freed_state) {
           incomplete = structure_error("under-determined system",
                                        to_eqs(sr.underdetermined_equations), slots);
         } else if (!slots.empty()) {
