@@ -941,6 +941,12 @@ struct Engine::Impl {
   // g a slope_step later along the current trajectory (every variable extrapolated by its
   // rate): slope's and value_after's extrapolation.
   double later(const std::function<double(EvalContext&)>& g);
+  // The same a step h later (h > 0).
+  double later(const std::function<double(EvalContext&)>& g, double h);
+  // Whether a root of `atom` IDA reported in `direction` only touches zero: g is
+  // within rounding of zero there, and kTouchStepTime later it points back to the side it
+  // came from ((x - 1)^2 at x = 1).
+  bool only_touches(const Atom& atom, int direction);
   // A value a slope_step later along the current trajectory (slope's extrapolation).
   double value_after(const Expr& e, const Env& env);
 

@@ -64,6 +64,10 @@ constexpr double kBoundaryTolerance = 1e-9;
 /// rounding of the states, far below any interval between switches.
 constexpr double kSlopeStepTime = 1e-7;
 inline double slope_step(double t) { return kSlopeStepTime * (1.0 + (t < 0 ? -t : t)); }
+/// The step, relative to 1 + |t|, over which a root IDA stopped on exactly is told from a
+/// touch (Engine::Impl::only_touches): far below a guard's narrowest window a run resolves
+/// (2e-8 s at t = 5 is a crossing at kSlopeStepTime), above the rounding of t (1e-16).
+constexpr double kTouchStepTime = 1e-12;
 /// The rule above, for g = a - b at time t with dg/dt = slope.
 bool on_boundary(double a, double b, double slope, double t);
 /// At an instant, the error a located root leaves is what counts, not how soon g would

@@ -62,8 +62,11 @@ void Engine::Impl::check_accumulation(const std::map<Atom, int>& fired) {
 }
 
 double Engine::Impl::later(const std::function<double(EvalContext&)>& g) {
+  return later(g, slope_step(t));
+}
+
+double Engine::Impl::later(const std::function<double(EvalContext&)>& g, double h) {
   // Every variable extrapolated by its rate, g evaluated, the values restored.
-  const double h = slope_step(t);
   std::vector<double> saved(nvars());
   for (size_t i = 0; i < nvars(); ++i) {
     saved[i] = model.vars[i].value;
@@ -73,6 +76,25 @@ double Engine::Impl::later(const std::function<double(EvalContext&)>& g) {
   const double g1 = g(c);
   for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
   return g1;
+}
+
+bool Engine::Impl::only_touches(const Atom& atom, int direction) {
+  auto g = [&](EvalContext& c) {
+    return eval(*atom.first->a, *atom.second, c) - eval(*atom.first->b, *atom.second, c);
+  };
+  EvalContext now{model, &natives, t, false, nullptr, nullptr};
+  const double lhs = eval(*atom.first->a, *atom.second, now);
+  const double rhs = eval(*atom.first->b, *atom.second, now);
+  const double g0 = lhs - rhs;
+  // A crossing IDA located stands a root-location error past zero, on the new side; a
+  // touch it stopped on (an output time) is zero to rounding.
+  if (std::abs(g0) > kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) return false;
+  if (g0 * direction > 0.0) return false;  // already on the side it crossed to
+  // Far below any window a run resolves (a guard true for 2e-8 s at t = 5 is a crossing),
+  // far above rounding of t.
+  const double h = kTouchStepTime * (1.0 + std::abs(t));
+  const double g1 = later(g, h);
+  return (g1 - g0) * direction < 0.0;
 }
 
 double Engine::Impl::slope(const Expr& cmp, const Env& env) {

@@ -668,9 +668,9 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       copy_back();
       t = ida.t();
       if (r.outcome == solver::StepOutcome::kRoot) {
-        // A crossing found inside a step: IDA stands past it; what goes on from here
-        // restarts it (an instant does in any case).
-        inside_step = inside_step || r.inside_step;
+        // A crossing found inside a step (IDA stands past it), or a root function exactly
+        // zero here (IDA would stop on it again): what goes on from here restarts IDA.
+        inside_step = inside_step || r.inside_step || r.on_zero;
         bool real = false;
         for (size_t k = 0; k < r.roots.size(); ++k) {
           if (r.roots[k] == 0) continue;
@@ -684,10 +684,10 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
             continue;
           }
           // A root function that only touches zero and turns back ((x - 1)^2 at x = 1,
-          // met exactly at an output time) does not cross: its rate just after points back
-          // to the side it came from. No event (`(x - 1)^2 < 0` fired there).
+          // met exactly at an output time) does not cross: no event (`(x - 1)^2 < 0`
+          // fired there).
           const Atom& atom = mode.atoms[k];
-          if (slope(*atom.first, *atom.second) * r.roots[k] < 0.0) continue;
+          if (only_touches(atom, r.roots[k])) continue;
           fired[atom] = r.roots[k];
           real = true;
         }
@@ -704,7 +704,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           break;
         }
         if (t < tout) {  // only catch-up roots: go on to the output time
-          if (r.inside_step) {
+          if (r.inside_step || r.on_zero) {
             count_ida(mode);
             const std::vector<double> y0(ida.y().begin(), ida.y().end());
             const std::vector<double> yp0(ida.yp().begin(), ida.yp().end());

@@ -310,6 +310,9 @@ constexpr int kScanDepth = 3;
 // Points across a step at which a root function that changes sign over it is sampled, to
 // see whether it crossed more than once (only in a step where some root crosses).
 constexpr int kScanSamples = 8;
+// Golden-section steps that find the solution's own turn near the cubic's, where the cubic
+// comes near zero: the bracket shrinks to 0.618^60 ~ 3e-13 of a third of the part.
+constexpr int kScanGolden = 60;
 // Bisection to IDA's own root tolerance (IDA's ttol: 100 units of rounding of t and h).
 constexpr double kScanTimeRounding = 100.0 * std::numeric_limits<double>::epsilon();
 constexpr int kScanBisections = 200;
@@ -407,7 +410,7 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
     for (int i = 0; i < kScanBisections && hi - lo > tol; ++i) {
       double mid = 0.5 * (lo + hi);
       if (!g_at(mid, scan.gx)) break;
-      if (sign_of(scan.gx[k]) == s0) {
+      if (sign_of(scan.gx[k]) != -s0) {
         lo = mid;
       } else {
         hi = mid;
@@ -442,11 +445,11 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
       const int s0 = sign_of(ga[k]);
       const double d0 = w * rlo[k], d1 = w * rhi[k];
       double bracket = kNone;
-      if (sign_of(g1[k]) != s0) {
+      if (sign_of(g1[k]) == -s0) {
         bracket = t1;
-      } else if (sign_of(g2[k]) != s0) {
+      } else if (sign_of(g2[k]) == -s0) {
         bracket = t2;
-      } else if (sign_of(ghi[k]) != s0) {
+      } else if (sign_of(ghi[k]) == -s0) {
         bracket = hi;
       } else {
         for (double u : hermite_extrema(glo[k], d0, ghi[k], d1)) {
@@ -455,7 +458,36 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
           double p = hermite(glo[k], d0, ghi[k], d1, u);
           if (s0 * p >= kScanMargin * std::min(std::abs(glo[k]), std::abs(ghi[k]))) continue;
           if (!g_at(te, scan.gx)) continue;
-          if (sign_of(scan.gx[k]) != s0) bracket = te;
+          if (sign_of(scan.gx[k]) == -s0) {
+            bracket = te;
+            continue;
+          }
+          // The cubic places the turn only roughly: the solution's own turn nearby, by
+          // golden-section search (a peak 1e-9 above its threshold is true for 9e-5 s).
+          double x0 = std::max(lo, te - 0.25 * w), x3 = std::min(hi, te + 0.25 * w);
+          const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
+          double x1 = x3 - phi * (x3 - x0), x2 = x0 + phi * (x3 - x0);
+          auto toward = [&](double ts) {  // how near g comes to the other side
+            return g_at(ts, scan.gx) ? -s0 * scan.gx[k] : -std::numeric_limits<double>::max();
+          };
+          double f1 = toward(x1), f2 = toward(x2);
+          for (int i = 0; i < kScanGolden && bracket == kNone; ++i) {
+            if (f1 > 0.0) bracket = x1;
+            if (f2 > 0.0 && x2 < bracket) bracket = x2;
+            if (f1 >= f2) {
+              x3 = x2;
+              x2 = x1;
+              f2 = f1;
+              x1 = x3 - phi * (x3 - x0);
+              f1 = toward(x1);
+            } else {
+              x0 = x1;
+              x1 = x2;
+              f1 = f2;
+              x2 = x0 + phi * (x3 - x0);
+              f2 = toward(x2);
+            }
+          }
         }
       }
       if (bracket < kNone) {
@@ -498,18 +530,15 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
       }
     }
     int now = sign_of(ga[k]), changes = 0;
-    double before = a, lo = a, hi = tt;
+    double lo = a, hi = tt;
     for (int i = 0; i <= kScanSamples; ++i) {
       const double ti = i < kScanSamples ? a + h * (i + 1) / (kScanSamples + 1) : tt;
       const int si = sign_of(i < kScanSamples ? across[static_cast<std::size_t>(i)][k] : gb[k]);
-      if (si != now) {
-        if (changes++ == 0) {
-          lo = before;
-          hi = ti;
-        }
+      if (si == -now) {  // a strict change of sign (zero is no side)
+        if (changes++ == 0) hi = ti;
         now = si;
       }
-      before = ti;
+      if (changes == 0 && si == now) lo = ti;
     }
     const double c = first_crossing(k, lo, hi);
     if (changes >= 2) {
@@ -661,6 +690,26 @@ StepResult IntervalSolver::advance(double tout) {
     r.outcome = StepOutcome::kRoot;
     r.roots.assign(m.num_roots, 0);
     m.check(IDAGetRootInfo(m.mem, r.roots.data()), "IDAGetRootInfo");
+    // IDA's own test when it goes on (IDARcheck2): zero at the root and at 100 units of
+    // rounding of t and h past it.
+    std::vector<double> g(m.num_roots);
+    m.roots.evaluate(data(m.yy), data(m.yp), m.params.data(), tret, g.data());
+    if (std::any_of(g.begin(), g.end(), [](double v) { return v == 0.0; })) {
+      double tn = tret, hh = 0.0;
+      if (IDAGetCurrentTime(m.mem, &tn) == IDA_SUCCESS &&
+          IDAGetCurrentStep(m.mem, &hh) == IDA_SUCCESS) {
+        const double tplus = std::min(tn, tret + kScanTimeRounding * (std::abs(tn) + std::abs(hh)));
+        std::vector<double> g2(m.num_roots);
+        if (IDAGetDky(m.mem, tplus, 0, m.work) == IDA_SUCCESS) {
+          std::vector<double> yy2(data(m.work), data(m.work) + m.n);
+          if (IDAGetDky(m.mem, tplus, 1, m.work) == IDA_SUCCESS) {
+            m.roots.evaluate(yy2.data(), data(m.work), m.params.data(), tplus, g2.data());
+            for (std::size_t k = 0; k < g.size(); ++k)
+              r.on_zero = r.on_zero || (g[k] == 0.0 && g2[k] == 0.0);
+          }
+        }
+      }
+    }
   } else if (flag == IDA_TSTOP_RETURN) {
     r.outcome = StepOutcome::kStopTime;
   }

@@ -105,6 +105,11 @@ struct StepResult {
   /// fell within one step, IntervalSolver::Impl::scan_step); IDA itself stands past `t`,
   /// so it must be restarted (`init`) to go on from there.
   bool inside_step = false;
+  /// For kRoot: some root function is exactly zero at `t` (a flat stretch of a guard at
+  /// its boundary, sin(x) = 1 - 1e-9 in floating point): going on without `init` makes
+  /// IDA stop on that zero again and fail (IDA_ILL_INPUT, "root found at and very near
+  /// t"); a restart there treats it as a root function starting at zero.
+  bool on_zero = false;
 };
 
 /// Counters from IDA since the last `init`.
