@@ -937,6 +937,9 @@ struct Engine::Impl {
   };
 
   double slope(const Expr& cmp, const Env& env);
+  // The rate of g (whose value now is g0, of magnitude `scale`) a slope step later, or a
+  // kSlopeFineFactor of it when the two disagree in sign above rounding.
+  double forward_rate(const std::function<double(EvalContext&)>& g, double g0, double scale);
   double right_slope(const Expr& cmp, const Env& env);
   // g a slope_step later along the current trajectory (every variable extrapolated by its
   // rate): slope's and value_after's extrapolation.

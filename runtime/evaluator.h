@@ -68,6 +68,9 @@ inline double slope_step(double t) { return kSlopeStepTime * (1.0 + (t < 0 ? -t 
 /// touch (Engine::Impl::only_touches): far below a guard's narrowest window a run resolves
 /// (2e-8 s at t = 5 is a crossing at kSlopeStepTime), above the rounding of t (1e-16).
 constexpr double kTouchStepTime = 1e-12;
+/// The shorter step a rate is checked over (relative to the slope step), for functions that
+/// turn within the slope step (a kink or a window shorter than it).
+constexpr double kSlopeFineFactor = 1e-3;
 /// The rule above, for g = a - b at time t with dg/dt = slope.
 bool on_boundary(double a, double b, double slope, double t);
 /// At an instant, the error a located root leaves is what counts, not how soon g would

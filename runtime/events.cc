@@ -97,12 +97,25 @@ bool Engine::Impl::only_touches(const Atom& atom, int direction) {
   return (g1 - g0) * direction < 0.0;
 }
 
+double Engine::Impl::forward_rate(const std::function<double(EvalContext&)>& g, double g0,
+                                  double scale) {
+  const double h = slope_step(t);
+  const double rate = (later(g, h) - g0) / h;
+  // A function that turns within the slope step (a kink 5e-7 s away: abs(x - 10) < 5e-7
+  // entered at x = 10 - 5e-7) moves, just after, the way a step kSlopeFineFactor as long
+  // says, when that step's change stands above rounding.
+  const double hf = kSlopeFineFactor * h;
+  const double fine = later(g, hf) - g0;
+  if (std::abs(fine) > kRoundingTolerance * scale && (fine > 0.0) != (rate > 0.0)) return fine / hf;
+  return rate;
+}
+
 double Engine::Impl::slope(const Expr& cmp, const Env& env) {
   // dg/dt for g = a - b, by a forward extrapolation.
   auto g = [&](EvalContext& c) { return eval(*cmp.a, env, c) - eval(*cmp.b, env, c); };
   EvalContext now{model, &natives, t, false, nullptr, nullptr};
-  const double g0 = g(now);
-  return (later(g) - g0) / slope_step(t);
+  const double a = eval(*cmp.a, env, now), b = eval(*cmp.b, env, now);
+  return forward_rate(g, a - b, 1.0 + std::abs(a) + std::abs(b));
 }
 
 double Engine::Impl::right_slope(const Expr& cmp, const Env& env) {
@@ -112,8 +125,8 @@ double Engine::Impl::right_slope(const Expr& cmp, const Env& env) {
   EvalContext now{model, &natives, t, false, nullptr, nullptr};
   now.right_value_after = &value_after_fn;
   now.after_envs = &right_after_envs;
-  const double g0 = g(now);
-  return (later(g) - g0) / slope_step(t);
+  const double a = eval(*cmp.a, env, now), b = eval(*cmp.b, env, now);
+  return forward_rate(g, a - b, 1.0 + std::abs(a) + std::abs(b));
 }
 
 double Engine::Impl::value_after(const Expr& e, const Env& env) {

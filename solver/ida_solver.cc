@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <string_view>
+#include <unordered_map>
 #include <utility>
 
 #include <fmt/format.h>
@@ -313,6 +314,8 @@ constexpr int kScanSamples = 8;
 // Golden-section steps that find the solution's own turn near the cubic's, where the cubic
 // comes near zero: the bracket shrinks to 0.618^60 ~ 3e-13 of a third of the part.
 constexpr int kScanGolden = 60;
+// The times a step's searches remember the root functions at (then they start afresh).
+constexpr std::size_t kScanRemembered = 4096;
 // Bisection to IDA's own root tolerance (IDA's ttol: 100 units of rounding of t and h).
 constexpr double kScanTimeRounding = 100.0 * std::numeric_limits<double>::epsilon();
 constexpr int kScanBisections = 200;
@@ -404,13 +407,25 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
   const std::vector<double>& rb = scan.rb;
   // The first time in (lo, hi] where root k has left the sign it has at lo (bisection on
   // the solution; its sign at hi differs).
+  // The searches of several roots often visit the same times (guards on one function with
+  // different thresholds share their turns and brackets): their values, remembered for
+  // this step, cost one evaluation of all the root functions each.
+  std::unordered_map<double, std::vector<double>> seen;
+  auto g_seen = [&](double ts) -> const std::vector<double>* {
+    if (auto it = seen.find(ts); it != seen.end()) return &it->second;
+    std::vector<double> v(R);
+    if (!g_at(ts, v)) return nullptr;
+    if (seen.size() >= kScanRemembered) seen.clear();
+    return &seen.emplace(ts, std::move(v)).first->second;
+  };
   auto first_crossing = [&](std::size_t k, double lo, double hi) {
     const double tol = kScanTimeRounding * (std::abs(tt) + h);
     const int s0 = sign_of(ga[k]);
     for (int i = 0; i < kScanBisections && hi - lo > tol; ++i) {
       double mid = 0.5 * (lo + hi);
-      if (!g_at(mid, scan.gx)) break;
-      if (sign_of(scan.gx[k]) != -s0) {
+      const std::vector<double>* gm = g_seen(mid);
+      if (gm == nullptr) break;
+      if (sign_of((*gm)[k]) != -s0) {
         lo = mid;
       } else {
         hi = mid;
@@ -468,7 +483,8 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
           const double phi = 0.5 * (std::sqrt(5.0) - 1.0);
           double x1 = x3 - phi * (x3 - x0), x2 = x0 + phi * (x3 - x0);
           auto toward = [&](double ts) {  // how near g comes to the other side
-            return g_at(ts, scan.gx) ? -s0 * scan.gx[k] : -std::numeric_limits<double>::max();
+            const Values* gv = g_seen(ts);
+            return gv != nullptr ? -s0 * (*gv)[k] : -std::numeric_limits<double>::max();
           };
           double f1 = toward(x1), f2 = toward(x2);
           for (int i = 0; i < kScanGolden && bracket == kNone; ++i) {
@@ -500,7 +516,9 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
                    std::abs(g1[k] - hermite(glo[k], d0, ghi[k], d1, 1.0 / 3.0)) > near ||
                    std::abs(g2[k] - hermite(glo[k], d0, ghi[k], d1, 2.0 / 3.0)) > near;
     }
-    if (found < kNone || !unresolved || depth >= kScanDepth) return found;
+    // A bracket may hold several crossings (down, up, down within a third): bisection finds
+    // one of them. Its thirds, searched in turn, find the first.
+    if (depth >= kScanDepth || (found == kNone && !unresolved)) return found;
     Values r1(R), r2(R);
     if (!g_at(t1, scan.gx)) return kNone;
     rate_at(t1, data(scan.y), data(scan.yp), g1.data(), r1);
@@ -510,7 +528,8 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
     if (c < kNone) return c;
     c = search(t1, g1, r1, t2, g2, r2, depth + 1);
     if (c < kNone) return c;
-    return search(t2, g2, r2, hi, ghi, rhi, depth + 1);
+    c = search(t2, g2, r2, hi, ghi, rhi, depth + 1);
+    return c < kNone ? c : found;
   };
   double hidden = cand.empty() ? kNone : search(a, ga, ra, tt, gb, rb, 0);
   // A root whose signs at the ends differ is IDA's, whose search finds a crossing, not
