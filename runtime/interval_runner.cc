@@ -704,7 +704,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
           break;
         }
         if (t < tout) {  // only catch-up roots: go on to the output time
-          if (r.inside_step || r.on_zero) {
+          if (r.inside_step) {
             count_ida(mode);
             const std::vector<double> y0(ida.y().begin(), ida.y().end());
             const std::vector<double> yp0(ida.yp().begin(), ida.yp().end());
