@@ -416,6 +416,14 @@ void Engine::Impl::solve_reals() {
   const size_t d0 = deriv_base();  // x' of variable i is slot d0 + i
   // Made at this instant: a slot past those at its start, or a `new` local that took over
   // a dead one's slot (local_env).
+  // A tell over continuous states only (a pendulum's rod x^2 + y^2 = L^2): it mentions
+  // something and only differential variables' values (no derivative, no initial value).
+  auto over_states_only = [&](const Equation& q, const std::vector<int>& ms) {
+    if (q.init_var >= 0 || ms.empty()) return false;
+    return std::all_of(ms.begin(), ms.end(), [&](int sl) {
+      return static_cast<size_t>(sl) < n && model.vars[static_cast<size_t>(sl)].has_derivative;
+    });
+  };
   auto made_at_this_instant = [&](int sl) {
     return sl >= first_fresh || (static_cast<size_t>(sl) < n &&
                                  model.vars[static_cast<size_t>(sl)].made == stats.point_phases);
@@ -595,14 +603,9 @@ void Engine::Impl::solve_reals() {
             };
             for (int k : sr.overdetermined_equations) {
               const Equation& q = eqs[static_cast<size_t>(eq_of[static_cast<size_t>(k)])];
-              bool states_only = q.init_var < 0 && !mentions[static_cast<size_t>(k)].empty();
-              for (int sl : mentions[static_cast<size_t>(k)]) {
-                states_only = states_only && static_cast<size_t>(sl) < n &&
-                              model.vars[static_cast<size_t>(sl)].has_derivative;
-              }
               // A reset (it reads prev) is an assignment, never a constraint to check.
               bool candidate =
-                  states_only &&
+                  over_states_only(q, mentions[static_cast<size_t>(k)]) &&
                   solver::incidence(point_pool, res[static_cast<size_t>(k)]).params.empty();
               double r = std::numeric_limits<double>::quiet_NaN();
               try {
@@ -788,15 +791,8 @@ void Engine::Impl::solve_reals() {
         // constraint solves a state freed at the creation instant (`var y guess -1`).
         bool solves_freed_state = false;
         if (stats.point_phases == 1) {
-          for (size_t k = 0; k < res.size() && !solves_freed_state; ++k) {
-            if (eqs[static_cast<size_t>(eq_of[k])].init_var >= 0 || mentions[k].empty()) continue;
-            bool states_only = true;
-            for (int sl : mentions[k]) {
-              states_only = states_only && static_cast<size_t>(sl) < n &&
-                            model.vars[static_cast<size_t>(sl)].has_derivative;
-            }
-            solves_freed_state = states_only;
-          }
+          for (size_t k = 0; k < res.size() && !solves_freed_state; ++k)
+            solves_freed_state = over_states_only(eqs[static_cast<size_t>(eq_of[k])], mentions[k]);
         }
         // After the creation instant, a constraint on the states that a tell of the
         // instant moves (a reset of a pendulum's x beside its rod) is solved for the states
@@ -806,14 +802,11 @@ void Engine::Impl::solve_reals() {
         std::vector<int> moved_states;
         if (!incomplete && !state_constraints_hold && !solves_freed_state) {
           for (size_t k = 0; k < res.size() && moved_constraint.empty(); ++k) {
-            if (eqs[static_cast<size_t>(eq_of[k])].init_var >= 0 || mentions[k].empty()) continue;
-            bool states_only = true, freed = false;
-            for (int sl : mentions[k]) {
-              states_only = states_only && static_cast<size_t>(sl) < n &&
-                            model.vars[static_cast<size_t>(sl)].has_derivative;
-              freed = freed || unknown.count(sl) > 0;
-            }
-            if (!states_only || !freed || !solver::incidence(point_pool, res[k]).params.empty())
+            const auto& ms = mentions[k];
+            bool freed =
+                std::any_of(ms.begin(), ms.end(), [&](int sl) { return unknown.count(sl) > 0; });
+            if (!freed || !over_states_only(eqs[static_cast<size_t>(eq_of[k])], ms) ||
+                !solver::incidence(point_pool, res[k]).params.empty())
               continue;
             moved_constraint.push_back(eq_of[k]);
             moved_states = mentions[k];

@@ -641,7 +641,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   }
   std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction
   switched = false;
-  bool inside_step = false;
+  bool restart_ida = false;  // IDA cannot go on from where the interval ends
   try {
     while (true) {
       double tout = std::min(output_time(output_k), stop);
@@ -670,7 +670,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       if (r.outcome == solver::StepOutcome::kRoot) {
         // A crossing found inside a step (IDA stands past it), or a root function exactly
         // zero here (IDA would stop on it again): what goes on from here restarts IDA.
-        inside_step = inside_step || r.inside_step || r.on_zero;
+        restart_ida = restart_ida || r.inside_step || r.on_zero;
         bool real = false;
         for (size_t k = 0; k < r.roots.size(); ++k) {
           if (r.roots[k] == 0) continue;
@@ -744,7 +744,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   count_ida(mode);
   // IDA stands at (t, y, y') of the model's values now (copy_back), unless the interval
   // ended at a stop time IDA reached only within rounding.
-  mode.resumable = !switched && !inside_step;
+  mode.resumable = !switched && !restart_ida;
   mode.resume_params = std::move(p);
   last_interval_mode = &mode;
   return fired;

@@ -168,6 +168,9 @@ struct IntervalSolver::Impl {
   }
 
   bool scan_step(double tt, const double* y, const double* yp, const double* g);
+  // The root functions at ts inside the last step, on IDA's interpolating polynomial
+  // (IDAGetDky into the scan's vectors); false when IDA cannot give it.
+  bool roots_on_polynomial(double ts, double* out);
 
   static int root_fn(double tt, N_Vector y, N_Vector ypv, double* gout, void* user) {
     auto* self = static_cast<Impl*>(user);
@@ -350,6 +353,18 @@ int sign_of(double v) { return (v > 0.0) - (v < 0.0); }
 
 }  // namespace
 
+bool IntervalSolver::Impl::roots_on_polynomial(double ts, double* out) {
+  if (scan.y == nullptr) {
+    scan.y = N_VClone(yy);
+    scan.yp = N_VClone(yy);
+  }
+  if (scan.y == nullptr || scan.yp == nullptr || IDAGetDky(mem, ts, 0, scan.y) != IDA_SUCCESS ||
+      IDAGetDky(mem, ts, 1, scan.yp) != IDA_SUCCESS)
+    return false;
+  roots.evaluate(data(scan.y), data(scan.yp), params.data(), ts, out);
+  return true;
+}
+
 bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* ypv,
                                      const double* g) {
   if (num_roots == 0 || mem == nullptr) return false;
@@ -364,19 +379,9 @@ bool IntervalSolver::Impl::scan_step(double tt, const double* y, const double* y
   const double h = tt - a;
   if (!(h > 0.0)) return false;
   const std::size_t R = num_roots;
-  if (scan.y == nullptr) {
-    scan.y = N_VClone(yy);
-    scan.yp = N_VClone(yy);
-    if (scan.y == nullptr || scan.yp == nullptr) return false;
-  }
   for (auto* v : {&scan.g, &scan.rate, &scan.ga, &scan.gb, &scan.rb, &scan.gx}) v->resize(R);
-  // The root functions on IDA's interpolating polynomial of the last step.
   auto g_at = [&](double ts, std::vector<double>& out) {
-    if (IDAGetDky(mem, ts, 0, scan.y) != IDA_SUCCESS ||
-        IDAGetDky(mem, ts, 1, scan.yp) != IDA_SUCCESS)
-      return false;
-    roots.evaluate(data(scan.y), data(scan.yp), params.data(), ts, out.data());
-    return true;
+    return roots_on_polynomial(ts, out.data());
   };
   // Their rates at (ts, yv, ypv), whose values are g0.
   auto rate_at = [&](double ts, const double* yv, const double* ypv0, const double* g0,
@@ -719,13 +724,9 @@ StepResult IntervalSolver::advance(double tout) {
           IDAGetCurrentStep(m.mem, &hh) == IDA_SUCCESS) {
         const double tplus = std::min(tn, tret + kScanTimeRounding * (std::abs(tn) + std::abs(hh)));
         std::vector<double> g2(m.num_roots);
-        if (IDAGetDky(m.mem, tplus, 0, m.work) == IDA_SUCCESS) {
-          std::vector<double> yy2(data(m.work), data(m.work) + m.n);
-          if (IDAGetDky(m.mem, tplus, 1, m.work) == IDA_SUCCESS) {
-            m.roots.evaluate(yy2.data(), data(m.work), m.params.data(), tplus, g2.data());
-            for (std::size_t k = 0; k < g.size(); ++k)
-              r.on_zero = r.on_zero || (g[k] == 0.0 && g2[k] == 0.0);
-          }
+        if (m.roots_on_polynomial(tplus, g2.data())) {
+          for (std::size_t k = 0; k < g.size(); ++k)
+            r.on_zero = r.on_zero || (g[k] == 0.0 && g2[k] == 0.0);
         }
       }
     }
