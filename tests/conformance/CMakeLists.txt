@@ -66,3 +66,14 @@ if(NOT HCC_SANITIZE)
   hcc_add_permuted_cases(${CMAKE_SOURCE_DIR}/rovers rovers "1;2")
   hcc_add_permuted_cases(${CMAKE_SOURCE_DIR}/tests/language language "3")
 endif()
+
+# The harness checks itself: an unexpected printed line must fail a case (WILL_FAIL), and
+# `expect other output` lets one pass.
+foreach(c unexpected_line_fails other_output_allowed)
+  add_test(NAME conformance-selftest/${c}
+           COMMAND conformance_runner $<TARGET_FILE:hcc>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/selftest/${c}.hcc ${HCC_CASE_TIMEOUT}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/selftest)
+  set_tests_properties(conformance-selftest/${c} PROPERTIES LABELS conformance)
+endforeach()
+set_tests_properties(conformance-selftest/unexpected_line_fails PROPERTIES WILL_FAIL TRUE)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <regex>
 #include <sstream>
@@ -29,6 +30,7 @@ Expectations parse_expectations(const std::string& text) {
   static const std::regex exit_re(R"(//\s*expect exit: *(\d+))");
   static const std::regex args_re(R"(//\s*args: *(.*)$)");
   static const std::regex no_warnings(R"(//\s*expect no warnings\s*$)");
+  static const std::regex other_output(R"(//\s*expect other output\b)");
   std::istringstream in(text);
   std::string line;
   int n = 0;
@@ -50,6 +52,8 @@ Expectations parse_expectations(const std::string& text) {
       x.exit_code = std::stoi(m[1]);
     } else if (std::regex_search(line, m, no_warnings)) {
       x.no_warnings = true;
+    } else if (std::regex_search(line, m, other_output)) {
+      x.other_output = true;
     } else if (std::regex_search(line, m, args_re)) {
       std::istringstream words(m[1].str());
       std::string w;
@@ -140,6 +144,25 @@ std::vector<std::string> compare(const Expectations& want, const std::string& ca
       }
       ++pos;
     }
+  }
+  // A case that names its output names all of it: a line it does not name (a `print("wrong: ...")`
+  // that fired, an event printed twice) fails it.
+  if (problems.empty() && !want.output.empty() && !want.other_output &&
+      lines.size() > want.output.size()) {
+    std::vector<std::string> expected_lines = want.output;
+    std::string extra;
+    for (const auto& l : lines) {
+      auto it = std::find(expected_lines.begin(), expected_lines.end(), l);
+      if (it != expected_lines.end()) {
+        expected_lines.erase(it);
+      } else if (extra.empty()) {
+        extra = l;
+      }
+    }
+    problems.push_back(
+        fmt::format("output has {} line(s) the case does not expect, the first "
+                    "\"{}\"",
+                    lines.size() - want.output.size(), extra));
   }
   int expected_exit = want.exit_code;
   if (expected_exit < 0) expected_exit = any_error ? 65 : (!want.runtime_errors.empty() ? 70 : 0);

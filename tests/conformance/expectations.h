@@ -5,7 +5,11 @@
 //   // expect error in lib.hcc line 3: duplicate class
 //   // expect warning: shadows
 //   // expect no warnings        (any warning not expected above is then a failure)
-//   // expect: 42                (a line the program prints, in order; for `hcc run`)
+//   // expect: 42                (a line the program prints, in order; for `hcc run`. A
+//                                  case with such lines names all it prints: another
+//                                  line fails it)
+//   // expect other output       (lines besides those named may be printed: informative
+//                                  figures the case does not check exactly)
 //   // expect runtime error: Zeno  (exit 70 and this text on stderr; the located
 //                                  diagnostics of the run error need no other expectation)
 //   // expect exit: 64
@@ -31,6 +35,7 @@ struct Expectations {
   std::vector<std::string> args;            // hcc arguments before the file
   int exit_code = -1;                       // -1: derived from the other expectations
   bool no_warnings = false;                 // warnings not listed fail the case
+  bool other_output = false;                // lines not named may be printed
 };
 
 Expectations parse_expectations(const std::string& text);
