@@ -1045,6 +1045,9 @@ struct Engine::Impl {
   /// exactly on their boundary without moving at first order; true when one rises there (an
   /// edge right after the instant). Leaves IDA at the interval's start.
   bool probe_higher_order_edges(Mode& mode, double stop);
+  // The direction each flat atom of the last probe moved in (probe_higher_order_edges), for
+  // the edge instant at t+ that it causes.
+  std::map<Atom, int> probed_directions;
   /// The order in which a block's items run: the text's, or a seeded permutation
   /// (EngineOptions::agent_order_seed).
   std::vector<size_t> item_order(const lang::Node& block) const;

@@ -283,7 +283,9 @@ RunError Engine::Impl::ida_failure(const solver::IdaError& e, const ModeParts& p
 }
 
 bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
+  probed_directions.clear();
   std::vector<Watcher*> undecided;
+  std::vector<Atom> flat_atoms;
   for (auto& w : watchers) {
     if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
     bool flat = false;
@@ -293,7 +295,10 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
       if (lhs != rhs &&
           std::abs(lhs - rhs) > kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs)))
         return;
-      if (slope(a, *w.env) == 0.0) flat = true;
+      if (slope(a, *w.env) == 0.0) {
+        flat = true;
+        flat_atoms.push_back(Atom{&a, &*w.env});
+      }
     });
     if (flat) undecided.push_back(&w);
   }
@@ -322,19 +327,45 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
     ida.set_stop_time(stop);
     return false;
   }
-  std::vector<double> saved(nvars());
-  for (size_t i = 0; i < nvars(); ++i) saved[i] = model.vars[i].value;
-  auto yy = ida.y();
-  for (size_t k = 0; k < mode.unknowns.size(); ++k) {
-    int v = mode.unknowns[k];
-    if (v >= 0) model.vars[static_cast<size_t>(v)].value = yy[k];
+  // The probe's point: values and rates (a condition on x' reads the rate), restored after.
+  std::vector<double> saved(nvars()), saved_rates(nvars());
+  for (size_t i = 0; i < nvars(); ++i) {
+    saved[i] = model.vars[i].value;
+    saved_rates[i] = model.vars[i].deriv;
+  }
+  const std::vector<double> saved_mode_values = mode.values;
+  const double saved_values_t = mode.values_t;
+  if (mode.reduction) {
+    reduced_copy_back(mode);
+  } else {
+    auto yy = ida.y();
+    auto yyp = ida.yp();
+    for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+      int v = mode.unknowns[k];
+      if (v < 0) continue;
+      model.vars[static_cast<size_t>(v)].value = yy[k];
+      model.vars[static_cast<size_t>(v)].deriv = yyp[k];
+    }
   }
   std::vector<bool> later;
   for (Watcher* w : undecided) {
     EvalContext c{model, &natives, ida.t(), false, nullptr, nullptr};
     later.push_back(eval_bool(*w->cond, *w->env, c));
   }
-  for (size_t i = 0; i < nvars(); ++i) model.vars[i].value = saved[i];
+  // The side each flat atom moves to: the edge instant at t+ judges it by that direction,
+  // as a first-order atom by its slope, so that the condition that fired holds there and
+  // its watcher does not find a new edge at the next interval's start.
+  for (const Atom& a : flat_atoms) {
+    EvalContext c{model, &natives, ida.t(), false, nullptr, nullptr};
+    double g = eval(*a.first->a, *a.second, c) - eval(*a.first->b, *a.second, c);
+    if (g != 0.0) probed_directions[a] = g > 0.0 ? 1 : -1;
+  }
+  for (size_t i = 0; i < nvars(); ++i) {
+    model.vars[i].value = saved[i];
+    model.vars[i].deriv = saved_rates[i];
+  }
+  mode.values = saved_mode_values;
+  mode.values_t = saved_values_t;
   count_ida(mode);
   init_ida(mode, t0, y0, yp0);
   ida.set_stop_time(stop);
@@ -367,6 +398,7 @@ void Engine::Impl::count_ida(Mode& mode) {
 
 std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   ++stats.intervals;
+  probed_directions.clear();
   for (auto& v : model.vars) v.left = v.value;
   // Closed world within the interval too: a plain bool holds only while an active
   // agent tells it. Collect, set the bools, and collect again until they settle. Then the
@@ -438,8 +470,11 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
       double lhs = eval(*a.a, env, c), rhs = eval(*a.b, env, c);
       if (std::abs(lhs - rhs) > kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) return;
       double sl = slope(a, env);
-      if (sl != 0.0 && on_boundary(lhs, rhs, sl, t))
+      if (sl != 0.0 && on_boundary(lhs, rhs, sl, t)) {
         zero_atoms[{&a, &env}] = {lhs - rhs, sl > 0 ? 1 : -1, true};
+      } else if (auto d = probed_directions.find({&a, &env}); d != probed_directions.end()) {
+        zero_atoms[{&a, &env}] = {lhs - rhs, d->second, true};
+      }
     };
     for (const auto& a : parts.atoms) mark(*a.first, *a.second);
     for (const auto& w : watchers) {
