@@ -342,8 +342,10 @@ int run_model(const RunOptions& o, std::ostream& err) {
         "residual evaluations\n",
         s.point_phases, s.instant_attempts, s.intervals, s.modes_compiled, s.ida_steps,
         s.residual_evals);
-    err << fmt::format("hcc: {} IDA (re)initialisations, {} intervals went on without IDAReInit\n",
-                       s.ida_inits, s.ida_resumed);
+    err << fmt::format(
+        "hcc: {} IDA (re)initialisations, {} intervals went on without IDAReInit, {} starts "
+        "tried again with the algebraic rates\n",
+        s.ida_inits, s.ida_resumed, s.ida_start_retries);
     for (const auto& r : s.initial_values) err << "hcc: " << r << "\n";
     err << fmt::format(
         "hcc: {} modes held at most ({} evicted); {} point solvers built, {} held at most ({} "

@@ -88,6 +88,9 @@ struct EngineStats {
   // parameters and the continuous state as they were).
   long ida_inits = 0;
   long ida_resumed = 0;
+  // Interval starts tried again with the algebraic rates of the mode's equations after
+  // IDA's first step failed on the rates the algebraic unknowns had (interval_phase).
+  long ida_start_retries = 0;
   long instant_attempts = 0;  // replays of instants while searching the defaults' choices
   // The model's variables at the end (slots, with those of `new` locals), the `new` locals
   // made, and how many of them took over the slot of a dead one (docs/semantics.md).

@@ -1053,6 +1053,10 @@ struct Engine::Impl {
   std::vector<size_t> item_order(const lang::Node& block) const;
   /// How far the probe looks (s, relative to 1 + |t|).
   static constexpr double kEdgeProbeTime = 1e-6;
+  // A value or a rate of an unknown beyond this at an IDA failure is reported as a likely
+  // blow-up (ida_failure): far beyond the quantities of the models run (forces of 1e6 N,
+  // pressures of 1e9 Pa), and what 1 / (x - a) reaches as IDA gives up near x = a.
+  static constexpr double kBlowUpSize = 1e10;
 
   // ------------------------------------------------------------------ the run
 

@@ -227,13 +227,13 @@ RunError Engine::Impl::ida_failure(const solver::IdaError& e, const ModeParts& p
   std::vector<double> err = ida.weighted_local_errors();
   std::vector<size_t> order(err.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = k;
-  // Rank by the error estimates when IDA has them; else (a failure before any estimate) by
-  // how fast each unknown changes relative to its size.
+  // Rank by the error estimates when IDA has them and they tell (not after too many
+  // steps, each of which passed its error test); else by how fast each unknown changes
+  // (an unknown running to a singularity has by far the largest rate).
   double max_err = 0.0;
   for (double x : err) max_err = std::max(max_err, x);
-  auto score = [&](size_t k) {
-    return max_err >= 1e-3 ? err[k] : std::abs(yyp[k]) / (1.0 + std::abs(yy[k]));
-  };
+  const bool by_error = max_err >= 1e-3 && e.flag_name() != "IDA_TOO_MUCH_WORK";
+  auto score = [&](size_t k) { return by_error ? err[k] : std::abs(yyp[k]); };
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return score(a) > score(b); });
   if (order.size() > 3) order.resize(3);
   bool blow_up = false;
@@ -243,7 +243,7 @@ RunError Engine::Impl::ida_failure(const solver::IdaError& e, const ModeParts& p
     if (!named.insert(name_of(k)).second) continue;
     worst += fmt::format("{}{} = {:.6g} (rate {:.3g})", worst.empty() ? "" : ", ", name_of(k),
                          yy[k], yyp[k]);
-    if (std::abs(yy[k]) > 1e12 || std::abs(yyp[k]) > 1e12 * (1.0 + std::abs(yy[k]))) blow_up = true;
+    if (std::abs(yy[k]) > kBlowUpSize || std::abs(yyp[k]) > kBlowUpSize) blow_up = true;
   }
   if (order.size() > 1) order.resize(1);  // the culprit equations: those of the worst one
   // The equations that mention the worst unknowns (value or derivative).
@@ -411,9 +411,12 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   // IDA starts from the rates it had.
   std::vector<double> rates_before(nvars());
   for (size_t i = 0; i < nvars(); ++i) rates_before[i] = model.vars[i].deriv;
+  // They are kept aside for a start that fails on them (below).
+  std::vector<double> computed_rates(nvars());
   auto restore_algebraic_rates = [&] {
     for (size_t i = 0; i < rates_before.size(); ++i) {
       Variable& v = model.vars[i];
+      computed_rates[i] = v.deriv;
       if (!v.discrete && !v.has_derivative && v.type != lang::TypeKind::kBool)
         v.deriv = rates_before[i];
     }
@@ -677,105 +680,136 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   std::map<Atom, int> fired;  // the atoms whose roots end the interval, and their direction
   switched = false;
   bool restart_ida = false;  // IDA cannot go on from where the interval ends
-  try {
-    while (true) {
-      double tout = std::min(output_time(output_k), stop);
-      if (tout - t <= kSameTime * std::max(1.0, std::abs(t))) {
-        // Within rounding of an output time (or of the stop): that row is this one.
-        if (tout >= stop) {
-          t = stop;
-          break;
+  for (bool retried = false;; retried = true) try {
+      while (true) {
+        double tout = std::min(output_time(output_k), stop);
+        if (tout - t <= kSameTime * std::max(1.0, std::abs(t))) {
+          // Within rounding of an output time (or of the stop): that row is this one.
+          if (tout >= stop) {
+            t = stop;
+            break;
+          }
+          rec.row(t, model, false);
+          ++output_k;
+          continue;
         }
-        rec.row(t, model, false);
-        ++output_k;
-        continue;
-      }
-      // A reduced mode checks its states' conditioning every few steps, not only at the
-      // output rows (a pendulum can swing through the bottom between two rows).
-      double check = mode.reduction ? reduced_check_time(mode, tout) : tout;
-      bool check_only = check < tout;
-      auto r = ida.advance(check_only ? check : tout);
-      // A reduced mode leaves its algebraic unknowns out of IDA's error test
-      // (reduce_mode): their interpolated values are made consistent where the model sees
-      // them (a row, a root, the stop, the end of the interval), not at a mere check.
-      bool seen = !check_only || r.outcome != solver::StepOutcome::kReachedTout;
-      if (mode.reduction && seen) ida.project();
-      copy_back();
-      t = ida.t();
-      if (r.outcome == solver::StepOutcome::kRoot) {
-        // A crossing found inside a step (IDA stands past it), or a root function exactly
-        // zero here (IDA would stop on it again): what goes on from here restarts IDA.
-        restart_ida = restart_ida || r.inside_step || r.on_zero;
-        bool real = false;
-        for (size_t k = 0; k < r.roots.size(); ++k) {
-          if (r.roots[k] == 0) continue;
-          if (detail::is_catch_up_root(catch_up[k], r.roots[k], t, t0)) {
+        // A reduced mode checks its states' conditioning every few steps, not only at the
+        // output rows (a pendulum can swing through the bottom between two rows).
+        double check = mode.reduction ? reduced_check_time(mode, tout) : tout;
+        bool check_only = check < tout;
+        auto r = ida.advance(check_only ? check : tout);
+        // A reduced mode leaves its algebraic unknowns out of IDA's error test
+        // (reduce_mode): their interpolated values are made consistent where the model sees
+        // them (a row, a root, the stop, the end of the interval), not at a mere check.
+        bool seen = !check_only || r.outcome != solver::StepOutcome::kReachedTout;
+        if (mode.reduction && seen) ida.project();
+        copy_back();
+        t = ida.t();
+        if (r.outcome == solver::StepOutcome::kRoot) {
+          // A crossing found inside a step (IDA stands past it), or a root function exactly
+          // zero here (IDA would stop on it again): what goes on from here restarts IDA.
+          restart_ida = restart_ida || r.inside_step || r.on_zero;
+          bool real = false;
+          for (size_t k = 0; k < r.roots.size(); ++k) {
+            if (r.roots[k] == 0) continue;
+            if (detail::is_catch_up_root(catch_up[k], r.roots[k], t, t0)) {
+              catch_up[k] = 0;
+              continue;
+            }
             catch_up[k] = 0;
+            if (k >= mode.atoms.size()) {
+              switched = true;  // a discontinuity: the interval restarts on the new branch
+              continue;
+            }
+            // A root function that only touches zero and turns back ((x - 1)^2 at x = 1,
+            // met exactly at an output time) does not cross: no event (`(x - 1)^2 < 0`
+            // fired there).
+            const Atom& atom = mode.atoms[k];
+            if (only_touches(atom, r.roots[k])) continue;
+            fired[atom] = r.roots[k];
+            real = true;
+          }
+          if (real) {
+            add_simultaneous_roots(mode, fired);
+            break;
+          }
+          if (switched) {
+            // A guard reaching its boundary at the switch's time (a rounding error away, as
+            // for two roots) crosses there too: that is an event, not a restart; otherwise
+            // the restart would judge it on its right limit with no instant (a `watching`
+            // aborting its body before a `when` in it could fire).
+            add_simultaneous_roots(mode, fired);
+            break;
+          }
+          if (t < tout) {  // only catch-up roots: go on to the output time
+            if (r.inside_step) {
+              count_ida(mode);
+              const std::vector<double> y0(ida.y().begin(), ida.y().end());
+              const std::vector<double> yp0(ida.yp().begin(), ida.yp().end());
+              init_ida(mode, t, y0, yp0);
+              ida.set_stop_time(stop);
+            }
             continue;
           }
-          catch_up[k] = 0;
-          if (k >= mode.atoms.size()) {
-            switched = true;  // a discontinuity: the interval restarts on the new branch
-            continue;
-          }
-          // A root function that only touches zero and turns back ((x - 1)^2 at x = 1,
-          // met exactly at an output time) does not cross: no event (`(x - 1)^2 < 0`
-          // fired there).
-          const Atom& atom = mode.atoms[k];
-          if (only_touches(atom, r.roots[k])) continue;
-          fired[atom] = r.roots[k];
-          real = true;
         }
-        if (real) {
-          add_simultaneous_roots(mode, fired);
+        if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
+          t = stop;
+          // A guard reaching its boundary exactly at a wait's time (IDA stops there and does
+          // not report the root) crosses at this instant too.
+          if (stop < opt.t_end) add_simultaneous_roots(mode, fired);
           break;
         }
-        if (switched) {
-          // A guard reaching its boundary at the switch's time (a rounding error away, as
-          // for two roots) crosses there too: that is an event, not a restart; otherwise
-          // the restart would judge it on its right limit with no instant (a `watching`
-          // aborting its body before a `when` in it could fire).
-          add_simultaneous_roots(mode, fired);
+        if (!check_only) {
+          rec.row(t, model, false);
+          ++output_k;
+        }
+        // A reduced mode whose states are poorly conditioned here restarts (no instant) with
+        // states chosen afresh (mode_for).
+        if (mode.reduction && reselect_if_due(mode, true)) {
+          if (!seen) {
+            ida.project();  // the next interval starts from these values
+            copy_back();
+          }
+          switched = true;
           break;
         }
-        if (t < tout) {  // only catch-up roots: go on to the output time
-          if (r.inside_step) {
-            count_ida(mode);
-            const std::vector<double> y0(ida.y().begin(), ida.y().end());
-            const std::vector<double> yp0(ida.yp().begin(), ida.yp().end());
-            init_ida(mode, t, y0, yp0);
-            ida.set_stop_time(stop);
+      }
+      break;
+    } catch (const solver::IdaError& e) {
+      // IDA starts the algebraic unknowns at the rates they had (the last interval's, 0 at
+      // the first): IDA's first step, a thousandth of the output step, can then fail its
+      // error test ten times over on an algebraic variable that moves fast (`z = 2 * time`
+      // with --dt 5). Such a start is tried once more with the rates of the mode's
+      // equations (algebraic_rates, kept aside above) before the failure is reported.
+      if (!retried && !mode.reduction && t == t0 && ida.stats().steps == 0 &&
+          e.flag_name() == "IDA_ERR_FAIL") {
+        std::vector<double> y1(mode.unknowns.size()), yp1(mode.unknowns.size());
+        bool other = false;
+        for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+          int v = mode.unknowns[k];
+          y1[k] = v < 0 ? t : model.vars[static_cast<size_t>(v)].value;
+          yp1[k] = v < 0 ? 1.0 : model.vars[static_cast<size_t>(v)].deriv;
+          if (v < 0) continue;
+          const Variable& x = model.vars[static_cast<size_t>(v)];
+          if (x.discrete || x.has_derivative || x.type == lang::TypeKind::kBool) continue;
+          const double r = computed_rates[static_cast<size_t>(v)];
+          if (std::isfinite(r) && r != yp1[k]) {
+            yp1[k] = r;
+            other = true;
           }
+        }
+        if (other) {
+          count_ida(mode);
+          init_ida(mode, t, y1, yp1);
+          ida.set_stop_time(stop);
+          ++stats.ida_start_retries;
           continue;
         }
       }
-      if (r.outcome == solver::StepOutcome::kStopTime || t >= stop) {
-        t = stop;
-        // A guard reaching its boundary exactly at a wait's time (IDA stops there and does
-        // not report the root) crosses at this instant too.
-        if (stop < opt.t_end) add_simultaneous_roots(mode, fired);
-        break;
-      }
-      if (!check_only) {
-        rec.row(t, model, false);
-        ++output_k;
-      }
-      // A reduced mode whose states are poorly conditioned here restarts (no instant) with
-      // states chosen afresh (mode_for).
-      if (mode.reduction && reselect_if_due(mode, true)) {
-        if (!seen) {
-          ida.project();  // the next interval starts from these values
-          copy_back();
-        }
-        switched = true;
-        break;
-      }
+      count_ida(mode);
+      t = e.time();  // the run stopped here, not at the last row
+      throw ida_failure(e, parts, mode, p);
     }
-  } catch (const solver::IdaError& e) {
-    count_ida(mode);
-    t = e.time();  // the run stopped here, not at the last row
-    throw ida_failure(e, parts, mode, p);
-  }
   count_ida(mode);
   // IDA stands at (t, y, y') of the model's values now (copy_back), unless the interval
   // ended at a stop time IDA reached only within rounding.
