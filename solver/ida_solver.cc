@@ -321,6 +321,13 @@ constexpr int kScanGolden = 60;
 constexpr std::size_t kScanRemembered = 4096;
 // Bisection to IDA's own root tolerance (IDA's ttol: 100 units of rounding of t and h).
 constexpr double kScanTimeRounding = 100.0 * std::numeric_limits<double>::epsilon();
+// IDA stops after max_steps steps in one call (IDA_TOO_MUCH_WORK). When its last step was
+// at least this long relative to 1 + |t|, it was making steady progress over a long output
+// step (an oscillator over --dt 10000) and the call goes on; a singularity or a very fast
+// change drives the step far below this (1e-11 and less as r = 1 / (x - 0.5) blows up),
+// and then the failure is reported. Each further call advances at least max_steps times
+// this: the run cannot stall.
+constexpr double kSteadyStepFraction = 1e-9;
 constexpr int kScanBisections = 200;
 
 // The cubic over u in [0, 1] with values g0, g1 and slopes (per unit u) d0, d1 at the ends.
@@ -683,6 +690,12 @@ StepResult IntervalSolver::advance(double tout) {
   double tret = m.t;
   m.tout = tout;
   int flag = IDASolve(m.mem, tout, &tret, m.yy, m.yp, IDA_NORMAL);
+  for (double hh = 0.0, tcur = 0.0; flag == IDA_TOO_MUCH_WORK && m.options.continue_steady_steps &&
+                                    IDAGetLastStep(m.mem, &hh) == IDA_SUCCESS &&
+                                    IDAGetCurrentTime(m.mem, &tcur) == IDA_SUCCESS &&
+                                    std::abs(hh) >= kSteadyStepFraction * (1.0 + std::abs(tcur));) {
+    flag = IDASolve(m.mem, tout, &tret, m.yy, m.yp, IDA_NORMAL);
+  }
   if (flag == IDA_RTFUNC_FAIL && m.scan.found && !m.pending) {
     // A crossing inside the step just taken (scan_step): a root there, on IDA's
     // interpolating polynomial, as IDA gives its own.

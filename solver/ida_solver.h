@@ -72,7 +72,10 @@ struct IdaOptions {
   LinearSolverKind linear_solver = LinearSolverKind::kAuto;
   /// With kAuto, sparse KLU from this many unknowns on.
   std::size_t sparse_threshold = 64;
-  long max_steps = 100000;    ///< per `advance` call
+  long max_steps = 100000;  ///< per IDASolve call
+  /// When IDA has taken max_steps with steady steps (not collapsed: kSteadyStepFraction in
+  /// ida_solver.cc), `advance` calls it again instead of failing with IDA_TOO_MUCH_WORK.
+  bool continue_steady_steps = true;
   double max_step = 0.0;      ///< 0: no limit
   double initial_step = 0.0;  ///< 0: IDA's estimate
   /// Leave algebraic unknowns out of the local error test (needs `differential`).

@@ -367,10 +367,28 @@ TEST(IdaSolverTest, StopTimeForKnownEvents) {
   EXPECT_NEAR(ida.y()[0], 11.25, 1e-9);
 }
 
+// IDA's limit of steps per call is no limit on an output step while its steps are steady:
+// Robertson to 4e10 with 20 steps per call reaches it (conservation y1 + y2 + y3 = 1), and
+// with the continuation off stops early (below).
+TEST(IdaSolverTest, SteadyStepsGoOnPastTheStepLimit) {
+  ExprPool p;
+  IdaOptions o = robertson_options(LinearSolverKind::kDense);
+  o.max_steps = 20;
+  IntervalSolver ida(p, robertson(p), o);
+  ida.init(0.0, std::vector<double>{1.0, 0.0, 0.0}, std::vector<double>{-0.04, 0.04, 0.0});
+  // (The system's root functions stop it on the way.)
+  for (int k = 0; k < 10 && ida.t() < 4e10; ++k) ida.advance(4e10);
+  EXPECT_DOUBLE_EQ(ida.t(), 4e10);
+  auto y = ida.y();
+  EXPECT_NEAR(y[0] + y[1] + y[2], 1.0, 1e-6);
+  EXPECT_GT(ida.stats().steps, 20);
+}
+
 TEST(IdaSolverTest, ErrorsNameFunctionFlagAndTime) {
   ExprPool p;
   IdaOptions o = robertson_options(LinearSolverKind::kDense);
   o.max_steps = 20;
+  o.continue_steady_steps = false;
   IntervalSolver ida(p, robertson(p), o);
   ida.init(0.0, std::vector<double>{1.0, 0.0, 0.0}, std::vector<double>{-0.04, 0.04, 0.0});
   try {
