@@ -64,6 +64,34 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     unknowns.push_back(v);
     unknown_set.insert(v);
   }
+  // Unless an equation needs it: one that mentions no other unknown determines the held
+  // variables it mentions, which are then algebraic unknowns of the mode (`always z =
+  // time^2` with z' read elsewhere, in a print or a guard: z was held at its value and the
+  // equation, true at the interval's start, was dropped: z stayed 0, exit 0).
+  for (bool added = true; added;) {
+    added = false;
+    for (auto r : scratch) {
+      std::vector<int> held;
+      bool has_unknown = false;
+      for (int s : point_vars(r)) {
+        int v = static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s;
+        if (unknown_set.count(v)) {
+          has_unknown = true;
+          break;
+        }
+        const Variable& var = model.vars[static_cast<size_t>(v)];
+        if (!var.discrete && var.type != lang::TypeKind::kBool && var.has_derivative &&
+            !derived.count(v) && var.derivative_of < 0)
+          held.push_back(v);
+      }
+      if (has_unknown || held.empty()) continue;
+      for (int v : held) {
+        if (unknown_set.insert(v).second) unknowns.push_back(v);
+      }
+      added = true;
+    }
+  }
+  std::sort(unknowns.begin(), unknowns.end());
   // An atom that reads no unknown and not time is constant through the interval (held,
   // discrete and bool variables are parameters): it cannot cross, so it is no root function
   // and no part of the key (a command's `done_id == CmdID`, its own constant each time,
