@@ -127,6 +127,9 @@ struct Watcher {
   // the instant): the watcher fires at an instant of its own at the same time.
   bool pending = false;
   bool at_instant = false;  // the condition's value at the end of the last instant
+  // At the interval's start, an atom of the condition sits on its boundary and does not
+  // move at first order: the probe of the interval decides it (probe_higher_order_edges).
+  bool flat_at_start = false;
 };
 
 struct Ask {

@@ -2,6 +2,7 @@
 // mode_builder.cc; Newton repair), settling the plain bools and watchers on the right
 // limit, holding still states, the probe for edges decided by a higher derivative, and
 // integrating to a root, a switch, a timer or the end.
+#include <limits>
 #include "runtime/engine_impl.h"
 #include "runtime/root_filter.h"
 #include "solver/domain_error.h"
@@ -284,25 +285,42 @@ RunError Engine::Impl::ida_failure(const solver::IdaError& e, const ModeParts& p
 
 bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   probed_directions.clear();
+  // The watchers found flat at the interval's start (interval_phase, with the right
+  // limit's rates), and their atoms on the boundary.
   std::vector<Watcher*> undecided;
   std::vector<Atom> flat_atoms;
+  std::vector<double> g_start;  // each flat atom's lhs - rhs, and its rounding scale
+  std::vector<double> scale_start;
   for (auto& w : watchers) {
-    if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
-    bool flat = false;
+    if (!w.flat_at_start || w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
+    w.flat_at_start = false;
+    undecided.push_back(&w);
     for_each_atom(*w.cond, [&](const Expr& a) {
       EvalContext c{model, &natives, t, false, nullptr, nullptr};
       double lhs = eval(*a.a, *w.env, c), rhs = eval(*a.b, *w.env, c);
-      if (lhs != rhs &&
-          std::abs(lhs - rhs) > kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs)))
-        return;
-      if (slope(a, *w.env) == 0.0) {
-        flat = true;
+      if (lhs == rhs ||
+          std::abs(lhs - rhs) <= kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) {
         flat_atoms.push_back(Atom{&a, &*w.env});
+        g_start.push_back(lhs - rhs);
+        scale_start.push_back(std::abs(lhs) + std::abs(rhs));
       }
     });
-    if (flat) undecided.push_back(&w);
   }
   if (undecided.empty()) return false;
+  // No probe (no time to the stop, or IDA cannot step): judged on the right limit's
+  // value as the other watchers were.
+  auto judge_here = [&] {
+    bool edge = false;
+    for (Watcher* w : undecided) {
+      bool right = guard_right(*w->cond, *w->env);
+      if (right && !w->at_instant && !w->fired_now) {
+        w->pending = true;
+        edge = true;
+      }
+      if (w->kind == Watcher::kEvery) w->last = right;
+    }
+    return edge;
+  };
   auto& ida = *mode.ida;
   const std::vector<double> y0(ida.y().begin(), ida.y().end());
   const std::vector<double> yp0(ida.yp().begin(), ida.yp().end());
@@ -310,7 +328,7 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   // Far enough for a second-order change to stand above rounding (y'' dt^2 / 2 ~ 5e-13 for
   // y'' = 1), far below any event spacing the run resolves.
   const double dt = std::min(kEdgeProbeTime * (1.0 + std::abs(t0)), 0.5 * (stop - t0));
-  if (!(dt > 0.0)) return false;
+  if (!(dt > 0.0)) return judge_here();
   // An interval that went on without IDAReInit has IDA ahead of t0 already: the probe
   // starts it afresh at t0 (it restarts IDA there afterwards in any case).
   if (ida.current_time() > t0) {
@@ -325,7 +343,7 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
     count_ida(mode);
     init_ida(mode, t0, y0, yp0);
     ida.set_stop_time(stop);
-    return false;
+    return judge_here();
   }
   // The probe's point: values and rates (a condition on x' reads the rate), restored after.
   std::vector<double> saved(nvars()), saved_rates(nvars());
@@ -347,18 +365,31 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
       model.vars[static_cast<size_t>(v)].deriv = yyp[k];
     }
   }
+  // The side each flat atom moves to, by how it changed over the probe (it started on its
+  // boundary, within rounding): the probe judges the condition by these directions, and
+  // the edge instant at t+ too, as a first-order atom by its slope, so that the condition
+  // that fired holds there and its watcher does not find a new edge at the next
+  // interval's start. An atom that did not change beyond the rounding of its terms does
+  // not move (x = 0.1 + 0.2 - 0.3 at rest, 5.6e-17 above 0): it is exactly on its
+  // boundary (`x > 0` does not hold, `x >= 0` does). A change of the third order (-t^3/3:
+  // 3e-19 over the probe) is a move.
+  std::map<Atom, RootAtom> judged;
+  for (size_t k = 0; k < flat_atoms.size(); ++k) {
+    const Atom& a = flat_atoms[k];
+    EvalContext c{model, &natives, ida.t(), false, nullptr, nullptr};
+    const double lhs = eval(*a.first->a, *a.second, c), rhs = eval(*a.first->b, *a.second, c);
+    const double change = (lhs - rhs) - g_start[k];
+    const double noise = 4.0 * std::numeric_limits<double>::epsilon() *
+                         (std::abs(lhs) + std::abs(rhs) + scale_start[k]);
+    const int direction = std::abs(change) <= noise ? 0 : (change > 0.0 ? 1 : -1);
+    judged[a] = {lhs - rhs, direction, direction != 0};
+    probed_directions[a] = direction;
+  }
   std::vector<bool> later;
   for (Watcher* w : undecided) {
     EvalContext c{model, &natives, ida.t(), false, nullptr, nullptr};
+    c.zero_atoms = &judged;
     later.push_back(eval_bool(*w->cond, *w->env, c));
-  }
-  // The side each flat atom moves to: the edge instant at t+ judges it by that direction,
-  // as a first-order atom by its slope, so that the condition that fired holds there and
-  // its watcher does not find a new edge at the next interval's start.
-  for (const Atom& a : flat_atoms) {
-    EvalContext c{model, &natives, ida.t(), false, nullptr, nullptr};
-    double g = eval(*a.first->a, *a.second, c) - eval(*a.first->b, *a.second, c);
-    if (g != 0.0) probed_directions[a] = g > 0.0 ? 1 : -1;
   }
   for (size_t i = 0; i < nvars(); ++i) {
     model.vars[i].value = saved[i];
@@ -453,7 +484,20 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   edge_causes.insert(edge_causes.end(), discrete_bool_edges.begin(), discrete_bool_edges.end());
   bool edge = !edge_causes.empty();
   for (auto& w : watchers) {
+    w.flat_at_start = false;
     if (w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
+    // A condition with an atom on its boundary that does not move at first order is
+    // decided by the probe of the interval (probe_higher_order_edges), not here: judged
+    // on its value here, `x' == 0` with x' = t - 1 held at t+ and fired again.
+    for_each_atom(*w.cond, [&](const Expr& a) {
+      EvalContext c{model, &natives, t, false, nullptr, nullptr};
+      double lhs = eval(*a.a, *w.env, c), rhs = eval(*a.b, *w.env, c);
+      if ((lhs == rhs ||
+           std::abs(lhs - rhs) <= kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) &&
+          slope(a, *w.env) == 0.0)
+        w.flat_at_start = true;
+    });
+    if (w.flat_at_start) continue;
     bool right = guard_right(*w.cond, *w.env);
     if (right && !w.at_instant && !w.fired_now) {
       w.pending = true;
@@ -462,27 +506,38 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     if (w.kind == Watcher::kEvery) w.last = right;
   }
   std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
-  auto begin_edge_instant = [&]() {
-    // The instant at t+ judges each comparison on its boundary here by the direction it
-    // moves in (an equality that moves is leaving: false), as a root's, while nothing at
-    // that instant changes what it reads; a reset onto a boundary is judged on its value.
-    zero_atoms.clear();
-    right_roots.clear();
+  // The instant at t+ judges each comparison on its boundary here by the direction it
+  // moves in (an equality that moves is leaving: false), as a root's, while nothing at
+  // that instant changes what it reads; a reset onto a boundary is judged on its value.
+  // The directions are taken now, with the right limit's rates (the algebraic ones are
+  // restored below for IDA), for an edge found here or by the probe of the interval; the
+  // probe adds the atoms it decided. (Marked after the probe with the restored rates,
+  // `z > 0` of z = 50 (t - 1)^2 was judged on its value 0 at the probe's instant, and
+  // the two edges re-fired each other.)
+  std::map<Atom, RootAtom> right_marks;
+  {
     auto mark = [&](const Expr& a, const Env& env) {
       EvalContext c{model, &natives, t, false, nullptr, nullptr};
       double lhs = eval(*a.a, env, c), rhs = eval(*a.b, env, c);
       if (std::abs(lhs - rhs) > kBoundaryTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) return;
       double sl = slope(a, env);
-      if (sl != 0.0 && on_boundary(lhs, rhs, sl, t)) {
-        zero_atoms[{&a, &env}] = {lhs - rhs, sl > 0 ? 1 : -1, true};
-      } else if (auto d = probed_directions.find({&a, &env}); d != probed_directions.end()) {
-        zero_atoms[{&a, &env}] = {lhs - rhs, d->second, true};
-      }
+      if (sl != 0.0 && on_boundary(lhs, rhs, sl, t))
+        right_marks[{&a, &env}] = {lhs - rhs, sl > 0 ? 1 : -1, true};
     };
     for (const auto& a : parts.atoms) mark(*a.first, *a.second);
     for (const auto& w : watchers) {
       if (alive(w.scope) && !w.done)
         for_each_atom(*w.cond, [&](const Expr& a) { mark(a, *w.env); });
+    }
+  }
+  auto begin_edge_instant = [&]() {
+    zero_atoms = right_marks;
+    right_roots.clear();
+    for (const auto& [a, direction] : probed_directions) {
+      if (zero_atoms.count(a)) continue;
+      EvalContext c{model, &natives, t, false, nullptr, nullptr};
+      const double g = eval(*a.first->a, *a.second, c) - eval(*a.first->b, *a.second, c);
+      zero_atoms[a] = {g, direction, true};
     }
     edge_after = true;
   };
