@@ -213,6 +213,12 @@ constexpr double kConstraintTolerance = 1e-9;
 // rtol * |g's terms| + atol (measured: 5e-9 for sin(t) = 0.5 at rtol 1e-6): within this
 // many times that, it is still at its root; beyond, it was changed (a reset due then).
 constexpr double kRootRefreshFactor = 1.0;
+// An atom that reads a rate given by an equation (x' = sin(t), x' no state) takes it from
+// IDA's interpolated derivative, whose error is that of the values divided by the step
+// (BDF: h^q against h^(q+1)): 4.3e-6 at a step of 0.05 where the values' is 1e-6. Its
+// tolerance counts the rated variables (x) in the terms and is divided by IDA's step at
+// the root, when below 1 (rated_magnitude, instant_solver.cc): taken for a change, the
+// root's guard was judged on its value, lost, and fired at the crossing back.
 constexpr double kConstraintRtolFactor = 10.0;
 // A reduced mode checks whether its states should be chosen afresh every this many of
 // IDA's current steps (docs/index_reduction.md): the conditioning of a choice changes with
@@ -354,6 +360,10 @@ struct Engine::Impl {
   std::vector<Watcher> watchers;
   std::multimap<double, Job> timers;
   std::map<Atom, RootAtom> zero_atoms;  // the roots that caused the current point
+  double root_step = 0.0;               // IDA's step size at the last root (kRootRefreshFactor)
+  // How far a root's atom on the instant's exact values may be from its value at the root
+  // and still be at its root (kRootRefreshFactor).
+  double root_refresh_tolerance(const Atom& a, double lhs, double rhs);
   bool root_values_to_refresh = false;  // their g is taken again after the first solve
   // The roots of the last instant, for its right limit (guard_right; cleared when the
   // interval is integrated).

@@ -573,6 +573,27 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx);
 
 }  // namespace
 
+// Whether `e` reads a rate that is no variable of its own (x' with no x'' in the model):
+// slope() does not know its rate and takes it as 0.
+static bool reads_unstated_rate(const Expr& e, const Env& env, EvalContext& ctx) {
+  if (e.kind == ExprKind::kDerivative) {
+    try {
+      Ref r = resolve(*e.a, env, ctx);
+      return r.kind == Ref::kVar &&
+             derivative_ref(ctx.model, r.var, e.derivative_order, e.range).der;
+    } catch (const RunError&) {
+      return false;
+    }
+  }
+  for (const auto* x : {e.a.get(), e.b.get(), e.c.get()}) {
+    if (x && reads_unstated_rate(*x, env, ctx)) return true;
+  }
+  for (const auto& arg : e.args) {
+    if (reads_unstated_rate(*arg.value, env, ctx)) return true;
+  }
+  return false;
+}
+
 double eval(const Expr& e, const Env& env, EvalContext& ctx) {
   double v = eval_unchecked(e, env, ctx);
   if (e.int_typed() && !lang::is_int_value(v)) throw not_an_int(e, v, env, ctx);
@@ -670,6 +691,7 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
       if (e.a->int_typed() && e.b->int_typed()) return solver::apply_binary(op, a, b);
       bool equality = e.binary_op == BinaryOp::kEq || e.binary_op == BinaryOp::kNe;
       bool at_root = false;
+      int root_direction = 0;  // a root of the instant just past: the direction it crossed in
       if (ctx.zero_atoms != nullptr) {
         auto z = ctx.zero_atoms->find({&e, &env});
         // Unchanged: within rounding or the root's location error (a reset to the value it
@@ -692,6 +714,7 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
           // a root's g read through prev() during the interval is not g).
           at_root = z->second.at_root ||
                     std::abs(a - b) <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b));
+          root_direction = z->second.direction;
         }
       }
       // - at an instant, any other comparison on its boundary is judged as exactly on it.
@@ -703,6 +726,11 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
       if (ctx.right_slope != nullptr && (!equality || ctx.slope_for_equality) &&
           (at_root || std::abs(a - b) <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b)))) {
         double sl = (*ctx.right_slope)(e, env);
+        // A root over a rate that is no variable of its own (x' = sin(t)): its slope is not
+        // known (0 here); the root's direction says where it went (judged on the boundary,
+        // `x' < -0.5` was false just after it fired, and fired again at the crossing back).
+        if (at_root && sl == 0.0 && root_direction != 0 && reads_unstated_rate(e, env, ctx))
+          return solver::apply_binary(op, static_cast<double>(root_direction), 0.0);
         if (at_root || on_boundary(a, b, sl, ctx.t)) return solver::apply_binary(op, sl, 0.0);
       }
       return solver::apply_binary(op, a, b);

@@ -12,6 +12,25 @@ namespace hcc::runtime {
 
 namespace {
 
+// The largest magnitude of the variables whose rates (x') an expression reads, or -1 when
+// it reads none: the atoms whose values at a root come from IDA's interpolated derivative,
+// accurate to x's error over the step (kRootRefreshFactor).
+double rated_magnitude(const Expr& e, const Env& env, EvalContext& c) {
+  double m = -1.0;
+  if (e.kind == ExprKind::kDerivative) {
+    try {
+      m = std::abs(eval(*e.a, env, c));
+    } catch (const RunError&) {
+      m = 0.0;
+    }
+  }
+  for (const auto* x : {e.a.get(), e.b.get(), e.c.get()}) {
+    if (x) m = std::max(m, rated_magnitude(*x, env, c));
+  }
+  for (const auto& arg : e.args) m = std::max(m, rated_magnitude(*arg.value, env, c));
+  return m;
+}
+
 // The structure of `res` in the unknowns `unk` (slots of the point pool): the analysis a
 // PointSolver makes, done first so that the held-variable policy works on its result.
 template <class Vars>
@@ -1053,8 +1072,7 @@ void Engine::Impl::solve_instant() {
         EvalContext c{model, &natives, t, false, nullptr, nullptr};
         const double lhs = eval(*a.first->a, *a.second, c), rhs = eval(*a.first->b, *a.second, c);
         // (A larger difference is a change: a reset due at the same instant.)
-        if (std::abs(lhs - rhs - z.g) <=
-            kRootRefreshFactor * (opt.rtol * (std::abs(lhs) + std::abs(rhs)) + opt.atol)) {
+        if (std::abs(lhs - rhs - z.g) <= root_refresh_tolerance(a, lhs, rhs)) {
           z.at_root = true;
           z.g = lhs - rhs;
         }
@@ -1079,6 +1097,20 @@ void Engine::Impl::solve_instant() {
   throw RunError({}, fmt::format("at t = {}: boolean variables keep changing while the instant "
                                  "is solved (a bool defined through its own negation?)",
                                  t));
+}
+
+double Engine::Impl::root_refresh_tolerance(const Atom& a, double lhs, double rhs) {
+  double terms = std::abs(lhs) + std::abs(rhs), step = 1.0;
+  // An atom over a rate: the error of the rated variables over IDA's step at the root.
+  if (root_step > 0.0) {
+    EvalContext c{model, &natives, t, false, nullptr, nullptr};
+    const double rated = rated_magnitude(*a.first, *a.second, c);
+    if (rated >= 0.0) {
+      terms += rated;
+      step = std::min(root_step, 1.0);
+    }
+  }
+  return kRootRefreshFactor * (opt.rtol * terms + opt.atol) / step;
 }
 
 }  // namespace hcc::runtime

@@ -550,8 +550,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   add_watcher_atoms(parts);
   // The roots of the instant just past: their values carry the root's location error, so
   // the root filter below may take a crossing right after the start for g catching up.
-  std::set<Atom> last_roots;
-  for (const auto& kv : right_roots) last_roots.insert(kv.first);
+  const std::map<Atom, RootAtom> last_roots = right_roots;
   zero_atoms.clear();
   right_roots.clear();
   last_interval_equations.clear();
@@ -702,11 +701,21 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     // past, is caught up with. An atom merely close to its boundary (an interval restarted
     // by a switch 1e-10 s before the clock reaches its guard) crosses for real: its root
     // is an event.
-    if (!last_roots.count(mode.atoms[k]) &&
+    const auto root = last_roots.find(mode.atoms[k]);
+    if (root == last_roots.end() &&
         std::abs(lhs - rhs) > kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs)))
       continue;
     catch_up[k] =
         detail::catch_up_direction(lhs, rhs, t, [&] { return slope(a, *mode.atoms[k].second); });
+    // A root over a rate given by an equation (x' = sin(t - 1)) is located on IDA's
+    // interpolated derivative: the instant's exact rate can still be a little before the
+    // crossing (7e-7 at x' = 0), within that root's tolerance, and the restarted
+    // interval crosses again at once. That crossing is the same event.
+    const double g0 = lhs - rhs;
+    if (catch_up[k] == 0 && root != last_roots.end() && root->second.at_root &&
+        root->second.direction != 0 && g0 != 0.0 && (g0 > 0.0) == (root->second.direction < 0) &&
+        std::abs(g0) <= root_refresh_tolerance(mode.atoms[k], lhs, rhs))
+      catch_up[k] = root->second.direction;
   }
   // A switching function starts on its boundary after the restart it caused; its branch
   // was chosen by the direction it moved into (solver/switches.h). If the new mode moves
@@ -785,6 +794,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
             real = true;
           }
           if (real) {
+            root_step = std::abs(ida.current_step());
             add_simultaneous_roots(mode, fired);
             break;
           }
