@@ -319,6 +319,11 @@ int run_model(const RunOptions& o, std::ostream& err) {
   if (!run_error && !interrupted && !write_failed) {
     report_pending(engine.pending_waits(), o.until, diags, err);
   }
+  // A --record pattern that names nothing (a typo in a path) leaves its columns out
+  // silently otherwise.
+  for (const auto& p : recorder.unmatched()) {
+    err << fmt::format("hcc: warning: --record '{}' matches no variable of the model\n", p);
+  }
   if (run_error) {
     report(*run_error, diags, err);
     err << fmt::format("hcc: the run stopped at t = {}; the output up to there is in {}\n",

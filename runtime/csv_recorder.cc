@@ -54,11 +54,14 @@ void write(std::ostream& os, const std::string& b) {
 
 void CsvRecorder::begin(const Model& model) {
   buf_ = "time";
+  std::vector<bool> matched(patterns_.size(), false);
   for (size_t i = 0; i < model.vars.size(); ++i) {
     const Variable& v = model.vars[i];
     if (v.local) continue;
     bool keep = patterns_.empty();
-    for (const auto& p : patterns_) keep = keep || glob_match(p, v.path);
+    for (size_t k = 0; k < patterns_.size(); ++k) {
+      if (glob_match(patterns_[k], v.path)) keep = matched[k] = true;
+    }
     if (!keep) continue;
     columns_.push_back(static_cast<int>(i));
     buf_ += ',';
@@ -66,6 +69,9 @@ void CsvRecorder::begin(const Model& model) {
   }
   buf_ += '\n';
   write(csv_, buf_);
+  for (size_t k = 0; k < patterns_.size(); ++k) {
+    if (!matched[k]) unmatched_.push_back(patterns_[k]);
+  }
   if (events_) *events_ << "time,cause,changed\n";
 }
 

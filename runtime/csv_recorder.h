@@ -30,12 +30,15 @@ class CsvRecorder : public Recorder {
   void end() override;
   /// The number of recorded columns (after `begin`).
   size_t columns() const { return columns_.size(); }
+  /// The patterns that matched no variable of the model (after `begin`).
+  const std::vector<std::string>& unmatched() const { return unmatched_; }
 
  private:
   std::ostream& csv_;
   std::ostream* events_;
   std::vector<std::string> patterns_;
   std::vector<int> columns_;
+  std::vector<std::string> unmatched_;
   std::string buf_;  // the row being formatted (its capacity kept between rows)
   double last_t_ = -1.0;
   bool last_left_ = false;

@@ -726,6 +726,16 @@ case_route_soil() {
   [ -s slip.svg ] || fail "no slip.svg"
 }
 
+# A --record pattern that matches no variable is named in a warning (a typo in a path left
+# its columns out silently); the others still select theirs.
+case_record_unmatched_warns() {
+  long_model
+  run 0 run long.hcc --until 1 --record 'nomatch*' --record x --out rec.csv
+  err_has "hcc: warning: --record 'nomatch*' matches no variable of the model"
+  grep -qF -- "--record 'x'" err.txt && fail "a pattern that matched is named"
+  [ "$(head -n 1 rec.csv)" = "time,x" ] || fail "rec.csv header: $(head -n 1 rec.csv)"
+}
+
 # examples/data/dunes.asc is what examples/data/make_dunes.sh writes.
 case_dunes_dem_matches_script() {
   bash "$ROOT/examples/data/make_dunes.sh" >d.asc || fail "make_dunes.sh failed"
