@@ -972,6 +972,18 @@ struct Engine::Impl {
   // An interval's parts of a sleeping persistent agent (dormant.cc): only its live atoms.
   void collect_sleeper(const Persistent& p, ModeParts& parts);
 
+  // The unknowns of an interval with these equations (mode_for): its equations lowered
+  // into the point pool, the derivative variables linked to their base (x' when x''
+  // is written), the continuous variables they mention that are not held, sorted, and of
+  // those the held ones that an equation needs (it mentions no other unknown: `z =
+  // time^2` with z' a name of the model), algebraic in the interval.
+  struct IntervalUnknowns {
+    std::vector<solver::ExprId> scratch;
+    std::vector<int> links;
+    std::vector<int> unknowns;
+    std::set<int> needed_held;
+  };
+  IntervalUnknowns interval_unknowns(const std::vector<Equation>& equations);
   Mode& mode_for(ModeParts& parts);
 
   // Index reduction of a mode (interval_runner.cc, docs/index_reduction.md): reduce_mode
@@ -1039,12 +1051,12 @@ struct Engine::Impl {
   // A continuous variable whose derivative no equation of the interval mentions is held
   // (its motion was stopped, e.g. by watching): its rate on the right limit is 0, which is
   // what guards judged there must see (not the rate it had before).
-  void hold_still_states(const ModeParts& parts);
+  void hold_still_states(const ModeParts& parts, const std::set<int>& needed_held);
   // The rates of the algebraic variables on the right limit, by the mode's equations solved
   // at t and a step later (states moved along their rates): what guards judged there by the
   // slope must see (`v = 2 * time` at t = 0 rises). Leaves the rates as they are when the
   // mode's equations do not determine them.
-  void algebraic_rates(const ModeParts& parts);
+  void algebraic_rates(const ModeParts& parts, const std::set<int>& needed_held);
 
   // Integrates until a root, a timer or the end. Returns the atoms whose roots fired.
   RunError ida_failure(const solver::IdaError& e, const ModeParts& parts, const Mode& mode,

@@ -68,8 +68,10 @@ void Engine::Impl::collect_settled(ModeParts& parts) {
     // if these differ, collect again (below).
     std::vector<double> rates(nvars());
     for (size_t i = 0; i < nvars(); ++i) rates[i] = model.vars[i].deriv;
-    hold_still_states(parts);
-    algebraic_rates(parts);
+    // (A held variable that an equation needs is algebraic here: interval_unknowns.)
+    const std::set<int> needed_held = interval_unknowns(parts.eqs).needed_held;
+    hold_still_states(parts, needed_held);
+    algebraic_rates(parts, needed_held);
     // Beyond the noise of algebraic_rates' forward difference (a step of 1e-7 relative).
     constexpr double kRateNoise = 1e-6;
     bool rates_changed = false;
@@ -121,7 +123,7 @@ void Engine::Impl::add_watcher_atoms(ModeParts& parts) {
   }
 }
 
-void Engine::Impl::hold_still_states(const ModeParts& parts) {
+void Engine::Impl::hold_still_states(const ModeParts& parts, const std::set<int>& needed_held) {
   std::set<int> moving;
   std::function<void(const Expr&, const Env&)> walk = [&](const Expr& e, const Env& env) {
     if (e.kind == ExprKind::kDerivative) {
@@ -145,13 +147,13 @@ void Engine::Impl::hold_still_states(const ModeParts& parts) {
   for (const auto& q : parts.eqs) walk(*q.expr, *q.env);
   for (size_t i = 0; i < nvars(); ++i) {
     Variable& v = model.vars[i];
-    if (moving.count(static_cast<int>(i))) continue;
+    if (moving.count(static_cast<int>(i)) || needed_held.count(static_cast<int>(i))) continue;
     if (v.has_derivative) v.deriv = 0.0;
     if (v.derivative_of >= 0) v.value = 0.0;  // the rate of a held variable
   }
 }
 
-void Engine::Impl::algebraic_rates(const ModeParts& parts) {
+void Engine::Impl::algebraic_rates(const ModeParts& parts, const std::set<int>& needed_held) {
   size_t n = nvars();
   const size_t d0 = deriv_base();
   std::vector<solver::ExprId> res;
@@ -165,7 +167,8 @@ void Engine::Impl::algebraic_rates(const ModeParts& parts) {
         continue;
       }
       const Variable& v = model.vars[static_cast<size_t>(s)];
-      if (v.discrete || v.type == lang::TypeKind::kBool || v.has_derivative) continue;
+      if (v.discrete || v.type == lang::TypeKind::kBool) continue;
+      if (v.has_derivative && !needed_held.count(s)) continue;
       unknown.insert(s);
       algebraic.insert(s);
     }
@@ -716,6 +719,15 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
         root->second.direction != 0 && g0 != 0.0 && (g0 > 0.0) == (root->second.direction < 0) &&
         std::abs(g0) <= root_refresh_tolerance(mode.atoms[k], lhs, rhs))
       catch_up[k] = root->second.direction;
+    // An atom exactly on its boundary, moving off it on the right limit (its direction
+    // taken above with the mode's algebraic rates: y = (t - 1)^2 at t = 1): IDA's first
+    // steps can dip it a rounding error to the other side and back, a crossing right after
+    // the start in the direction it moves in, which is no event (`every y == 0` fired
+    // again 1e-14 s after t = 1).
+    if (catch_up[k] == 0 && lhs == rhs) {
+      const auto mark = right_marks.find(mode.atoms[k]);
+      if (mark != right_marks.end()) catch_up[k] = mark->second.direction;
+    }
   }
   // A switching function starts on its boundary after the restart it caused; its branch
   // was chosen by the direction it moved into (solver/switches.h). If the new mode moves

@@ -10,13 +10,15 @@
 
 namespace hcc::runtime {
 
-Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
-  // Lower into a scratch pool first to find the unknowns and a key for the cache.
-  size_t n = nvars();
+Engine::Impl::IntervalUnknowns Engine::Impl::interval_unknowns(
+    const std::vector<Equation>& equations) {
   const size_t d0 = deriv_base();  // x' of variable i is point slot d0 + i
+  IntervalUnknowns found;
+  auto& scratch = found.scratch;
+  auto& links = found.links;
+  auto& unknowns = found.unknowns;
   std::set<int> mentioned;
-  std::vector<solver::ExprId> scratch;
-  for (const auto& q : parts.eqs) {
+  for (const auto& q : equations) {
     auto r = lower_interval_equation(q);
     scratch.push_back(r);
     for (int s : point_vars(r)) {
@@ -32,7 +34,6 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
   // A variable that holds a derivative (x' when x'' is written, Variable::derivative_of)
   // brings the link Der(x) = x' into the mode wherever the mode mentions it, and x (with
   // the variables below it) moves.
-  std::vector<int> links;
   {
     std::vector<int> todo;
     for (int v : mentioned) {
@@ -51,7 +52,6 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
     }
     std::sort(links.begin(), links.end());
   }
-  std::vector<int> unknowns;
   std::set<int> unknown_set;
   for (int v : mentioned) {
     const Variable& var = model.vars[static_cast<size_t>(v)];
@@ -86,12 +86,27 @@ Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
       }
       if (has_unknown || held.empty()) continue;
       for (int v : held) {
-        if (unknown_set.insert(v).second) unknowns.push_back(v);
+        if (unknown_set.insert(v).second) {
+          unknowns.push_back(v);
+          found.needed_held.insert(v);
+        }
       }
       added = true;
     }
   }
   std::sort(unknowns.begin(), unknowns.end());
+  return found;
+}
+
+Engine::Impl::Mode& Engine::Impl::mode_for(ModeParts& parts) {
+  // Lower into a scratch pool first to find the unknowns and a key for the cache.
+  size_t n = nvars();
+  const size_t d0 = deriv_base();  // x' of variable i is point slot d0 + i
+  IntervalUnknowns found = interval_unknowns(parts.eqs);
+  std::vector<solver::ExprId> scratch = std::move(found.scratch);
+  std::vector<int> links = std::move(found.links);
+  std::vector<int> unknowns = std::move(found.unknowns);
+  std::set<int> unknown_set(unknowns.begin(), unknowns.end());
   // An atom that reads no unknown and not time is constant through the interval (held,
   // discrete and bool variables are parameters): it cannot cross, so it is no root function
   // and no part of the key (a command's `done_id == CmdID`, its own constant each time,
