@@ -699,6 +699,7 @@ double eval_unchecked(const Expr& e, const Env& env, EvalContext& ctx) {
         auto unchanged = [&](double g0) {
           double d = std::abs(a - b - g0);
           if (d <= kRoundingTolerance * (1.0 + std::abs(a) + std::abs(b))) return true;
+          if (d <= z->second.rate_tolerance) return true;
           const auto* sl = ctx.boundary_slope != nullptr ? ctx.boundary_slope : ctx.right_slope;
           return sl != nullptr && d <= kBoundaryTolerance * (1.0 + std::abs(a) + std::abs(b)) &&
                  d <= std::abs((*sl)(e, env)) * kRootLocationTime * (1.0 + std::abs(ctx.t));

@@ -109,6 +109,10 @@ struct RootAtom {
   /// and differs from the integrator's value there by no more than the integration error:
   /// the atom is on its boundary, and on the right limit it moves in `direction`.
   bool at_root = false;
+  /// How far its g may be from `g` and still be at the root on the right limit: for an atom
+  /// over a rate an equation gives, the interpolated rate's error (root_refresh_tolerance;
+  /// the right limit's rate is solved afresh); 0 for others.
+  double rate_tolerance = 0.0;
 };
 
 struct EvalContext {

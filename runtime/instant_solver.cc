@@ -1072,9 +1072,12 @@ void Engine::Impl::solve_instant() {
         EvalContext c{model, &natives, t, false, nullptr, nullptr};
         const double lhs = eval(*a.first->a, *a.second, c), rhs = eval(*a.first->b, *a.second, c);
         // (A larger difference is a change: a reset due at the same instant.)
-        if (std::abs(lhs - rhs - z.g) <= root_refresh_tolerance(a, lhs, rhs)) {
+        const double tolerance = root_refresh_tolerance(a, lhs, rhs);
+        if (std::abs(lhs - rhs - z.g) <= tolerance) {
           z.at_root = true;
           z.g = lhs - rhs;
+          EvalContext rc{model, &natives, t, false, nullptr, nullptr};
+          if (rated_magnitude(*a.first, *a.second, rc) >= 0.0) z.rate_tolerance = tolerance;
         }
       }
     }
