@@ -136,6 +136,9 @@ void Engine::Impl::run_loop() {
     root_located = !fired.empty();
     point_phase(now, cause);
   }
+  // An instant at the end of the run that left values to an interval (none comes) still
+  // prints, and its row is written, with the values it has: its prints were lost (exit 0).
+  flush_deferred_row();
   rec.end();
 }
 
