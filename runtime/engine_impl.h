@@ -1070,6 +1070,11 @@ struct Engine::Impl {
   /// exactly on their boundary without moving at first order; true when one rises there (an
   /// edge right after the instant). Leaves IDA at the interval's start.
   bool probe_higher_order_edges(Mode& mode, double stop);
+  // A when or every judged on the right limit (guard_right) at an interval's start: an
+  // every remembers the value; one that turns true there is pending (an edge at t+).
+  bool judge_on_right_limit(Watcher& w);
+  // The model's values and rates from IDA's (a reduced mode's from its working variables).
+  void copy_back(Mode& mode);
   // The direction each flat atom of the last probe moved in (probe_higher_order_edges), for
   // the edge instant at t+ that it causes.
   std::map<Atom, int> probed_directions;

@@ -10,6 +10,16 @@
 
 namespace hcc::runtime {
 
+namespace {
+
+// Whether a comparison's two sides are equal to rounding (kRoundingTolerance).
+bool within_rounding(double lhs, double rhs) {
+  return lhs == rhs ||
+         std::abs(lhs - rhs) <= kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs));
+}
+
+}  // namespace
+
 bool Engine::Impl::repair_with_newton(const ModeParts& parts, Mode& mode) {
   if (mode.reduction) return false;  // its unknowns are not the model's (IDACalcIC only)
   size_t n = nvars();
@@ -286,14 +296,37 @@ RunError Engine::Impl::ida_failure(const solver::IdaError& e, const ModeParts& p
   return err_out;
 }
 
+bool Engine::Impl::judge_on_right_limit(Watcher& w) {
+  const bool right = guard_right(*w.cond, *w.env);
+  if (w.kind == Watcher::kEvery) w.last = right;
+  if (!right || w.at_instant || w.fired_now) return false;
+  w.pending = true;
+  return true;
+}
+
+void Engine::Impl::copy_back(Mode& mode) {
+  if (mode.reduction) return reduced_copy_back(mode);
+  auto yy = mode.ida->y();
+  auto yyp = mode.ida->yp();
+  for (size_t k = 0; k < mode.unknowns.size(); ++k) {
+    int v = mode.unknowns[k];
+    if (v < 0) continue;
+    model.vars[static_cast<size_t>(v)].value = yy[k];
+    model.vars[static_cast<size_t>(v)].deriv = yyp[k];
+  }
+}
+
 bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   probed_directions.clear();
   // The watchers found flat at the interval's start (interval_phase, with the right
   // limit's rates), and their atoms on the boundary.
   std::vector<Watcher*> undecided;
-  std::vector<Atom> flat_atoms;
-  std::vector<double> g_start;  // each flat atom's lhs - rhs, and its rounding scale
-  std::vector<double> scale_start;
+  struct FlatAtom {
+    Atom atom;
+    double g;      // lhs - rhs at the start
+    double terms;  // |lhs| + |rhs| at the start (the rounding's scale)
+  };
+  std::vector<FlatAtom> flat_atoms;
   for (auto& w : watchers) {
     if (!w.flat_at_start || w.kind == Watcher::kWatching || w.done || !alive(w.scope)) continue;
     w.flat_at_start = false;
@@ -301,12 +334,8 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
     for_each_atom(*w.cond, [&](const Expr& a) {
       EvalContext c{model, &natives, t, false, nullptr, nullptr};
       double lhs = eval(*a.a, *w.env, c), rhs = eval(*a.b, *w.env, c);
-      if (lhs == rhs ||
-          std::abs(lhs - rhs) <= kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) {
-        flat_atoms.push_back(Atom{&a, &*w.env});
-        g_start.push_back(lhs - rhs);
-        scale_start.push_back(std::abs(lhs) + std::abs(rhs));
-      }
+      if (within_rounding(lhs, rhs))
+        flat_atoms.push_back({Atom{&a, &*w.env}, lhs - rhs, std::abs(lhs) + std::abs(rhs)});
     });
   }
   if (undecided.empty()) return false;
@@ -314,14 +343,7 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   // value as the other watchers were.
   auto judge_here = [&] {
     bool edge = false;
-    for (Watcher* w : undecided) {
-      bool right = guard_right(*w->cond, *w->env);
-      if (right && !w->at_instant && !w->fired_now) {
-        w->pending = true;
-        edge = true;
-      }
-      if (w->kind == Watcher::kEvery) w->last = right;
-    }
+    for (Watcher* w : undecided) edge = judge_on_right_limit(*w) || edge;
     return edge;
   };
   auto& ida = *mode.ida;
@@ -356,18 +378,7 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   }
   const std::vector<double> saved_mode_values = mode.values;
   const double saved_values_t = mode.values_t;
-  if (mode.reduction) {
-    reduced_copy_back(mode);
-  } else {
-    auto yy = ida.y();
-    auto yyp = ida.yp();
-    for (size_t k = 0; k < mode.unknowns.size(); ++k) {
-      int v = mode.unknowns[k];
-      if (v < 0) continue;
-      model.vars[static_cast<size_t>(v)].value = yy[k];
-      model.vars[static_cast<size_t>(v)].deriv = yyp[k];
-    }
-  }
+  copy_back(mode);
   // The side each flat atom moves to, by how it changed over the probe (it started on its
   // boundary, within rounding): the probe judges the condition by these directions, and
   // the edge instant at t+ too, as a first-order atom by its slope, so that the condition
@@ -377,13 +388,12 @@ bool Engine::Impl::probe_higher_order_edges(Mode& mode, double stop) {
   // boundary (`x > 0` does not hold, `x >= 0` does). A change of the third order (-t^3/3:
   // 3e-19 over the probe) is a move.
   std::map<Atom, RootAtom> judged;
-  for (size_t k = 0; k < flat_atoms.size(); ++k) {
-    const Atom& a = flat_atoms[k];
+  for (const auto& [a, g0, terms0] : flat_atoms) {
     EvalContext c{model, &natives, ida.t(), false, nullptr, nullptr};
     const double lhs = eval(*a.first->a, *a.second, c), rhs = eval(*a.first->b, *a.second, c);
-    const double change = (lhs - rhs) - g_start[k];
-    const double noise = 4.0 * std::numeric_limits<double>::epsilon() *
-                         (std::abs(lhs) + std::abs(rhs) + scale_start[k]);
+    const double change = (lhs - rhs) - g0;
+    const double noise =
+        4.0 * std::numeric_limits<double>::epsilon() * (std::abs(lhs) + std::abs(rhs) + terms0);
     const int direction = std::abs(change) <= noise ? 0 : (change > 0.0 ? 1 : -1);
     judged[a] = {lhs - rhs, direction, direction != 0};
     probed_directions[a] = direction;
@@ -495,18 +505,10 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     for_each_atom(*w.cond, [&](const Expr& a) {
       EvalContext c{model, &natives, t, false, nullptr, nullptr};
       double lhs = eval(*a.a, *w.env, c), rhs = eval(*a.b, *w.env, c);
-      if ((lhs == rhs ||
-           std::abs(lhs - rhs) <= kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs))) &&
-          slope(a, *w.env) == 0.0)
-        w.flat_at_start = true;
+      if (within_rounding(lhs, rhs) && slope(a, *w.env) == 0.0) w.flat_at_start = true;
     });
     if (w.flat_at_start) continue;
-    bool right = guard_right(*w.cond, *w.env);
-    if (right && !w.at_instant && !w.fired_now) {
-      w.pending = true;
-      edge = true;
-    }
-    if (w.kind == Watcher::kEvery) w.last = right;
+    edge = judge_on_right_limit(w) || edge;
   }
   std::erase_if(watchers, [](const Watcher& w) { return w.done || !alive(w.scope); });
   // The instant at t+ judges each comparison on its boundary here by the direction it
@@ -576,17 +578,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
   }
   auto& ida = *mode.ida;
   ida.set_params(p);
-  auto copy_back = [&]() {
-    if (mode.reduction) return reduced_copy_back(mode);
-    auto yy = ida.y();
-    auto yyp = ida.yp();
-    for (size_t k = 0; k < mode.unknowns.size(); ++k) {
-      int v = mode.unknowns[k];
-      if (v < 0) continue;
-      model.vars[static_cast<size_t>(v)].value = yy[k];
-      model.vars[static_cast<size_t>(v)].deriv = yyp[k];
-    }
-  };
+  auto copy_back = [&]() { this->copy_back(mode); };
   // IDA goes on from where it stopped, without IDAReInit, when nothing it sees changed
   // since: the same mode as the last interval's (equations, root functions), the same
   // parameter values, at IDA's own time, and the differential unknowns exactly IDA's (an
@@ -705,9 +697,7 @@ std::map<Atom, int> Engine::Impl::interval_phase(double stop) {
     // by a switch 1e-10 s before the clock reaches its guard) crosses for real: its root
     // is an event.
     const auto root = last_roots.find(mode.atoms[k]);
-    if (root == last_roots.end() &&
-        std::abs(lhs - rhs) > kRoundingTolerance * (1.0 + std::abs(lhs) + std::abs(rhs)))
-      continue;
+    if (root == last_roots.end() && !within_rounding(lhs, rhs)) continue;
     catch_up[k] =
         detail::catch_up_direction(lhs, rhs, t, [&] { return slope(a, *mode.atoms[k].second); });
     // A root over a rate given by an equation (x' = sin(t - 1)) is located on IDA's

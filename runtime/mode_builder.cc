@@ -53,14 +53,18 @@ Engine::Impl::IntervalUnknowns Engine::Impl::interval_unknowns(
     std::sort(links.begin(), links.end());
   }
   std::set<int> unknown_set;
+  // A continuous variable whose derivative no active equation gives is held at its value
+  // for the interval (its motion was stopped, e.g. by `watching`). A derivative's variable
+  // that is mentioned is linked (above): an unknown, algebraic when its own derivative
+  // does not appear.
+  auto held = [&](int v) {
+    const Variable& var = model.vars[static_cast<size_t>(v)];
+    return var.has_derivative && !derived.count(v) && var.derivative_of < 0;
+  };
   for (int v : mentioned) {
     const Variable& var = model.vars[static_cast<size_t>(v)];
     if (var.discrete || var.type == lang::TypeKind::kBool) continue;
-    // A continuous variable whose derivative no active equation gives is held at its
-    // value for the interval (its motion was stopped, e.g. by `watching`). A derivative's
-    // variable that is mentioned is linked (above): an unknown, algebraic when its own
-    // derivative does not appear.
-    if (var.has_derivative && !derived.count(v) && var.derivative_of < 0) continue;
+    if (held(v)) continue;
     unknowns.push_back(v);
     unknown_set.insert(v);
   }
@@ -71,7 +75,7 @@ Engine::Impl::IntervalUnknowns Engine::Impl::interval_unknowns(
   for (bool added = true; added;) {
     added = false;
     for (auto r : scratch) {
-      std::vector<int> held;
+      std::vector<int> needed;
       bool has_unknown = false;
       for (int s : point_vars(r)) {
         int v = static_cast<size_t>(s) >= d0 ? s - static_cast<int>(d0) : s;
@@ -80,12 +84,10 @@ Engine::Impl::IntervalUnknowns Engine::Impl::interval_unknowns(
           break;
         }
         const Variable& var = model.vars[static_cast<size_t>(v)];
-        if (!var.discrete && var.type != lang::TypeKind::kBool && var.has_derivative &&
-            !derived.count(v) && var.derivative_of < 0)
-          held.push_back(v);
+        if (!var.discrete && var.type != lang::TypeKind::kBool && held(v)) needed.push_back(v);
       }
-      if (has_unknown || held.empty()) continue;
-      for (int v : held) {
+      if (has_unknown || needed.empty()) continue;
+      for (int v : needed) {
         if (unknown_set.insert(v).second) {
           unknowns.push_back(v);
           found.needed_held.insert(v);
